@@ -1,0 +1,48 @@
+"""Machine and library versions printed under every benchmark table."""
+
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import sys
+
+
+def _cpu_name() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def _version(module_name: str) -> str:
+    try:
+        module = __import__(module_name)
+    except ImportError:
+        return "not installed"
+    return str(getattr(module, "__version__", "unknown"))
+
+
+def machine_report(extra_modules: tuple[str, ...] = ()) -> str:
+    """A markdown list: date, CPU, cores, OS, Python and library versions."""
+    lines = [
+        f"- date: {datetime.date.today().isoformat()}",
+        f"- CPU: {_cpu_name()} ({os.cpu_count()} logical cores)",
+        f"- OS: {platform.platform()}",
+        f"- Python: {sys.version.split()[0]}",
+    ]
+    for name in ("numpy", "scipy", "casadi", *extra_modules):
+        lines.append(f"- {name}: {_version(name)}")
+    return "\n".join(lines)
+
+
+def markdown_table(header: list[str], rows: list[list[object]]) -> str:
+    """Render rows as a GitHub-flavoured markdown table."""
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        out.append("| " + " | ".join(str(cell) for cell in row) + " |")
+    return "\n".join(out)
