@@ -223,7 +223,7 @@ def _passive_integral(r: casadi.SX, P1: casadi.SX, P2: casadi.SX, rs: casadi.SX)
 
 
 @lru_cache(maxsize=1)
-def _law() -> casadi.Function:
+def _law() -> tuple[casadi.Function, casadi.Function]:
     eps = casadi.SX.sym("eps", 6)
     a0 = casadi.SX.sym("a0", 3)
     par = casadi.SX.sym("par", N_PARAMETERS)
@@ -244,12 +244,14 @@ def _law() -> casadi.Function:
     W = 0.5 * mu * (I1 - 3) + 0.5 * kappa * (J - 1) ** 2
     W = W + (1 - tendon) * muscle + tendon * tendon_energy
     D, S = casadi.hessian(W, eps)
-    return casadi.Function("muscle_law", [eps, a0, par], [W, S, casadi.reshape(D, 36, 1)])
+    full = casadi.Function("muscle_law", [eps, a0, par], [W, S, casadi.reshape(D, 36, 1)])
+    stress = casadi.Function("muscle_stress", [eps, a0, par], [W, S])
+    return full, stress
 
 
-@lru_cache(maxsize=16)
-def _mapped(n: int) -> casadi.Function:
-    return _law().map(n)
+@lru_cache(maxsize=32)
+def _mapped(n: int, which: int) -> casadi.Function:
+    return _law()[which].map(n)
 
 
 def evaluate_law(strain: Array, fibre: Array, parameters: Array) -> tuple[Array, Array, Array]:
@@ -265,11 +267,21 @@ def evaluate_law(strain: Array, fibre: Array, parameters: Array) -> tuple[Array,
         [Pa]; tangent dS/dE, Voigt (n, 6, 6) [Pa].
     """
     n = strain.shape[0]
-    out = _mapped(n)(strain.T, fibre.T, parameters)
+    out = _mapped(n, 0)(strain.T, fibre.T, parameters)
     W = np.asarray(out[0]).ravel()
     S = np.asarray(out[1]).T
     D = np.asarray(out[2]).T.reshape(n, 6, 6)
     return W, S, D
+
+
+def evaluate_stress(strain: Array, fibre: Array, parameters: Array) -> tuple[Array, Array]:
+    """Energy density (n,) [J/m³] and 2nd Piola–Kirchhoff stress, Voigt (n, 6) [Pa]; no tangent.
+
+    Same arguments as :func:`evaluate_law`.
+    """
+    n = strain.shape[0]
+    out = _mapped(n, 1)(strain.T, fibre.T, parameters)
+    return np.asarray(out[0]).ravel(), np.asarray(out[1]).T
 
 
 def voigt_to_tensor(S: Array) -> Array:
@@ -308,6 +320,7 @@ __all__ = [
     "active_force_length",
     "check_activation",
     "evaluate_law",
+    "evaluate_stress",
     "fibre_stress",
     "green_strain_voigt",
     "passive_force_length",

@@ -1,0 +1,1 @@
+def plot_heart_rate(*a, **k): pass

@@ -1,0 +1,277 @@
+r"""Isogeometric Galerkin discretisation: quadrature data, residual, tangent and mass matrix.
+
+Total-Lagrangian weak form over the reference solid (tissue.md §3):
+
+.. math::
+
+    r_{a i} = \int_{\Omega_0} P_{iJ}\, R_{a,J}\, dV, \qquad
+    K_{a i b k} = \int_{\Omega_0} R_{a,J}\, \mathbb A_{iJkL}\, R_{b,L}\, dV, \qquad
+    \mathbb A_{iJkL} = \delta_{ik} S_{JL} + F_{iI}\, \mathbb D_{IJKL}\, F_{kK}
+
+with :math:`P = F S` and :math:`\mathbb D = \partial S / \partial E` from
+:mod:`vitruvian.tissue.material`. Elements are the knot spans; each gets a
+``(p+1) × (q+1) × (r+1)`` Gauss rule. Element matrices are computed in batches with matrix
+products and scattered into a fixed CSR pattern with :func:`numpy.bincount`.
+
+Degrees of freedom: control point ``c`` has DOFs ``3 c + (0, 1, 2)`` (x, y, z displacement).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from vitruvian.errors import ModelError
+from vitruvian.tissue import basis
+from vitruvian.tissue.geometry import Muscle
+from vitruvian.tissue.material import (
+    MuscleMaterial,
+    evaluate_law,
+    evaluate_stress,
+    green_strain_voigt,
+    tangent_to_tensor,
+    voigt_to_tensor,
+)
+
+Array = NDArray[np.float64]
+_CHUNK = 96  # elements per batch in the tangent (bounds memory)
+
+
+@dataclass(frozen=True)
+class PointSet:
+    """Geometry and basis at a set of parametric points (quadrature or output sampling).
+
+    Attributes:
+        index: Control-point indices of the non-zero functions, shape (n, n_local).
+        R: Basis values, shape (n, n_local).
+        G: Reference gradients dR/dX, shape (n, n_local, 3) [1/m].
+        X: Reference positions, shape (n, 3) [m].
+        det: det(dX/dξ) of the parametric map, shape (n,) [m³].
+        fibre: Unit reference fibre direction (w isocurve), shape (n, 3).
+        parametric: (u, v, w) of each point, shape (n, 3).
+        tendon: True at tendon points, shape (n,).
+    """
+
+    index: NDArray[np.int64]
+    R: Array
+    G: Array
+    X: Array
+    det: Array
+    fibre: Array
+    parametric: Array
+    tendon: NDArray[np.bool_]
+
+
+def point_set(muscle: Muscle, u: Array, v: Array, w: Array, *, check: bool = True) -> PointSet:
+    """Evaluate basis, geometry and fibre direction at parametric points.
+
+    Args:
+        muscle: Solid and tendon spans.
+        u, v, w: Parameters, shape (n,).
+        check: Raise on an inverted or degenerate map (det <= 0).
+
+    Raises:
+        ModelError: if the parametric map is inverted or degenerate at a point.
+    """
+    solid = muscle.solid
+    u, v, w = (np.ravel(np.asarray(a, dtype=float)) for a in (u, v, w))
+    index, R, dR = solid.basis(u, v, w)
+    P = solid.control_points.reshape(-1, 3)[index]
+    X = np.einsum("na,nac->nc", R, P)
+    J = np.einsum("nai,naj->nji", dR, P)  # J[n, j, i] = dX_j / dxi_i
+    det = np.linalg.det(J)
+    if check and np.any(~(det > 0)):
+        bad = int(np.argmin(np.where(np.isfinite(det), det, -np.inf)))
+        raise ModelError(
+            f"the NURBS solid is inverted or degenerate at (u, v, w) = "
+            f"({u[bad]:.3f}, {v[bad]:.3f}, {w[bad]:.3f}), X = {np.round(X[bad], 5).tolist()} m: "
+            f"det(dX/d(u,v,w)) = {det[bad]:.3e} m³ <= 0. Check that the control net is "
+            "right-handed (u, v, w) and that no control points are swapped or collapsed."
+        )
+    Jinv = np.linalg.inv(np.where(np.abs(det)[:, None, None] > 0, J, np.eye(3)))
+    G = np.einsum("nai,nij->naj", dR, Jinv)
+    tangent = J[:, :, 2]
+    fibre = tangent / np.linalg.norm(tangent, axis=1, keepdims=True)
+    return PointSet(
+        index=index,
+        R=R,
+        G=G,
+        X=X,
+        det=det,
+        fibre=fibre,
+        parametric=np.column_stack([u, v, w]),
+        tendon=muscle.is_tendon(w),
+    )
+
+
+class Discretisation:
+    """Quadrature data and sparsity pattern of one muscle solid; build once, assemble often.
+
+    Args:
+        muscle: The (refined) muscle solid.
+        material: Constitutive constants.
+        n_gauss: Gauss points per direction per element; default ``degree + 1``.
+    """
+
+    def __init__(self, muscle: Muscle, material: MuscleMaterial, *, n_gauss: int | None = None) -> None:
+        self.muscle = muscle
+        self.material = material
+        solid = muscle.solid
+        self.n_control_points = solid.n_control_points
+        self.n_dofs = 3 * self.n_control_points
+        rules = []
+        for d, breaks in enumerate(solid.breaks):
+            ng = n_gauss or solid.degrees[d] + 1
+            x, wq = basis.gauss_legendre(ng)
+            lo, hi = breaks[:-1, None], breaks[1:, None]
+            rules.append((lo + (hi - lo) * x, (hi - lo) * wq))
+        (pu, wu), (pv, wv), (pw, ww) = rules
+        ne = (pu.shape[0], pv.shape[0], pw.shape[0])
+        nq = (pu.shape[1], pv.shape[1], pw.shape[1])
+        self.n_elements = int(np.prod(ne))
+        self.n_gauss = int(np.prod(nq))
+
+        def grid(a: Array, axis: int) -> Array:
+            return np.broadcast_to(_expand(a, axis), (*ne, *nq)).transpose(0, 1, 2, 3, 4, 5)
+
+        U = grid(pu, 0).reshape(self.n_elements * self.n_gauss)
+        V = grid(pv, 1).reshape(-1)
+        W = grid(pw, 2).reshape(-1)
+        weight = (grid(wu, 0) * grid(wv, 1) * grid(ww, 2)).reshape(-1)
+        points = point_set(muscle, U, V, W)
+        self.points = points
+        self.weight = weight * points.det  # dV = det * du dv dw [m³]
+        self.volume = float(self.weight.sum())
+        n_local = points.index.shape[1]
+        self.n_local = n_local
+        shape_e = (self.n_elements, self.n_gauss)
+        self.R = points.R.reshape(*shape_e, n_local)
+        self.G = points.G.reshape(*shape_e, n_local, 3)
+        self.W = self.weight.reshape(shape_e)
+        self.fibre = points.fibre.reshape(-1, 3)
+        self.connectivity = points.index.reshape(*shape_e, n_local)[:, 0, :]
+        dofs = 3 * self.connectivity[:, :, None] + np.arange(3)
+        self.element_dofs = dofs.reshape(self.n_elements, 3 * n_local)
+        self._build_pattern()
+
+    # ------------------------------------------------------------------ sparsity
+
+    def _build_pattern(self) -> None:
+        n = self.n_dofs
+        ed = self.element_dofs
+        rows = np.repeat(ed, ed.shape[1], axis=1).ravel()
+        cols = np.tile(ed, (1, ed.shape[1])).ravel()
+        key = rows.astype(np.int64) * n + cols
+        unique, inverse = np.unique(key, return_inverse=True)
+        self._inverse = inverse.astype(np.int64)
+        self._indices = (unique % n).astype(np.int32)
+        counts = np.bincount((unique // n).astype(np.int64), minlength=n)
+        self._indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
+        self.nnz = unique.size
+
+    def _sparse(self, element_matrices: list[Array]) -> sp.csr_matrix:
+        data = np.zeros(self.nnz)
+        per = self.element_dofs.shape[1] ** 2
+        start = 0
+        for block in element_matrices:
+            size = block.size
+            data += np.bincount(self._inverse[start : start + size], weights=block.ravel(),
+                                minlength=self.nnz)
+            start += size
+        assert start == self.n_elements * per
+        return sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dofs, self.n_dofs))
+
+    # ------------------------------------------------------------------ kinematics
+
+    def deformation_gradient(self, displacement: Array) -> Array:
+        """F at every Gauss point, shape (n_elements, n_gauss, 3, 3)."""
+        u_e = displacement.reshape(-1, 3)[self.connectivity]  # (e, a, i)
+        F = np.einsum("eai,eqaJ->eqiJ", u_e, self.G)
+        F += np.eye(3)
+        return F
+
+    def parameters(self, activation: float) -> Array:
+        """Material parameter columns at all Gauss points for one activation level."""
+        return self.material.parameters(activation, self.points.tendon.astype(float))
+
+    # ------------------------------------------------------------------ assembly
+
+    def assemble(
+        self, displacement: Array, activation: float, *, tangent: bool = True
+    ) -> tuple[float, Array, sp.csr_matrix | None, float]:
+        """Strain energy, internal force, tangent stiffness and the smallest det F.
+
+        Args:
+            displacement: Control-point displacements, shape (n_dofs,) [m].
+            activation: Muscle activation α in [0, 1] (tendon ignores it).
+            tangent: Also build the tangent stiffness.
+
+        Returns:
+            ``(energy [J], f_int (n_dofs,) [N], K (n_dofs, n_dofs) [N/m] or None, min det F)``.
+            When an element is inverted (det F <= 0) the force is returned as NaN.
+        """
+        F = self.deformation_gradient(displacement)
+        flatF = F.reshape(-1, 3, 3)
+        detF = np.linalg.det(flatF)
+        min_det = float(detF.min())
+        if not min_det > 0:
+            return float("nan"), np.full(self.n_dofs, np.nan), None, min_det
+        E = green_strain_voigt(flatF)
+        params = self.parameters(activation)
+        if tangent:
+            energy_density, S_v, D_v = evaluate_law(E, self.fibre, params)
+        else:
+            energy_density, S_v = evaluate_stress(E, self.fibre, params)
+        S = voigt_to_tensor(S_v)
+        P = np.einsum("niI,nIJ->niJ", flatF, S).reshape(self.n_elements, self.n_gauss, 3, 3)
+        Pw = P * self.W[:, :, None, None]
+        f_e = np.einsum("eqiJ,eqaJ->eai", Pw, self.G)
+        f = np.bincount(self.element_dofs.ravel(), weights=f_e.ravel(), minlength=self.n_dofs)
+        energy = float(np.dot(energy_density, self.weight))
+        if not tangent:
+            return energy, f, None, min_det
+        D = tangent_to_tensor(D_v)
+        blocks = []
+        Sg = S.reshape(self.n_elements, self.n_gauss, 3, 3)
+        Dg = D.reshape(self.n_elements, self.n_gauss, 3, 3, 3, 3)
+        for start in range(0, self.n_elements, _CHUNK):
+            sl = slice(start, start + _CHUNK)
+            blocks.append(_element_tangents(self.G[sl], self.W[sl], F[sl], Sg[sl], Dg[sl]))
+        return energy, f, self._sparse(blocks), min_det
+
+    def mass_matrix(self) -> sp.csr_matrix:
+        """Consistent mass matrix ``∫ ρ0 R_a R_b δ_ik dV`` [kg]."""
+        rw = self.R * (self.W * self.material.density)[:, :, None]
+        m = np.einsum("eqa,eqb->eab", rw, self.R)  # (e, a, b)
+        n_local = self.n_local
+        blocks = []
+        for start in range(0, self.n_elements, _CHUNK):
+            mm = m[start : start + _CHUNK]
+            full = np.einsum("eab,ik->eaibk", mm, np.eye(3)).reshape(-1, 3 * n_local, 3 * n_local)
+            blocks.append(full)
+        return self._sparse(blocks)
+
+
+def _expand(a: Array, axis: int) -> Array:
+    """Reshape per-direction (n_elements_d, n_gauss_d) to broadcast over the 6-D grid."""
+    shape = [1] * 6
+    shape[axis] = a.shape[0]
+    shape[axis + 3] = a.shape[1]
+    return a.reshape(shape)
+
+
+def _element_tangents(G: Array, W: Array, F: Array, S: Array, D: Array) -> Array:
+    """Element stiffness matrices for a batch of elements, shape (e, 3 n_local, 3 n_local)."""
+    e, q, a = G.shape[:3]
+    FD = np.einsum("eqiI,eqIJKL->eqiJKL", F, D, optimize=True)
+    A = np.einsum("eqiJKL,eqkK->eqiJkL", FD, F, optimize=True)
+    A += np.einsum("ik,eqJL->eqiJkL", np.eye(3), S)
+    At = A.transpose(0, 1, 3, 2, 4, 5).reshape(e, q, 3, 27)  # (J, (i, k, L))
+    T1 = np.matmul(G, At)  # (e, q, a, (i, k, L))
+    T1 = T1.reshape(e, q, a, 3, 3, 3).transpose(0, 2, 3, 4, 1, 5).reshape(e, a * 9, q * 3)
+    Gw = (G * W[:, :, None, None]).transpose(0, 1, 3, 2).reshape(e, q * 3, a)
+    K = np.matmul(T1, Gw).reshape(e, a, 3, 3, a).transpose(0, 1, 2, 4, 3)
+    return K.reshape(e, 3 * a, 3 * a)
