@@ -9,7 +9,7 @@ Strain energy per unit reference volume, decoupled into isochoric and volumetric
     W = \frac{\mu}{2}(\bar I_1 - 3) + \frac{\kappa}{2}(J - 1)^2
         + \sigma_{max} \int (f_{pas}(\rho) + \alpha f_{act}(\rho))\, d\rho
         \quad\text{(muscle)}, \qquad
-    W_{fibre} = \frac{E_t}{2} \langle \bar\lambda_f - 1 \rangle^2 \quad\text{(tendon)}
+    W_{fibre} = \frac{E_t}{2} (\bar\lambda_f - 1)^2 \quad\text{(tendon)}
 
 with the Blemker et al. (2005) force–length curves :func:`active_force_length` and
 :func:`passive_force_length`. The law is written once, symbolically (CasADi), and the second
@@ -240,7 +240,8 @@ def _law() -> tuple[casadi.Function, casadi.Function]:
     lam = casadi.sqrt(I4)
     rho = lam / lofl
     muscle = smax * (_passive_integral(rho, P1, P2, lstar / lofl) + alpha * _active_integral(rho))
-    tendon_energy = casadi.if_else(lam > 1, 0.5 * E_t * (lam - 1) ** 2, 0.0)
+    # Linear in tension and compression: a tension-only kink at λ = 1 stalls Newton.
+    tendon_energy = 0.5 * E_t * (lam - 1) ** 2
     W = 0.5 * mu * (I1 - 3) + 0.5 * kappa * (J - 1) ** 2
     W = W + (1 - tendon) * muscle + tendon * tendon_energy
     D, S = casadi.hessian(W, eps)
