@@ -8,7 +8,7 @@ from vitruvian import errors
 
 __all__ = ["errors", "__version__"]
 
-from vitruvian import anthropometry, io, kinematics, model
+from vitruvian import anthropometry, io, kinematics, measures, model
 from vitruvian.model import Model, State
 
-__all__ += ["anthropometry", "io", "kinematics", "model", "Model", "State"]
+__all__ += ["anthropometry", "io", "kinematics", "measures", "model", "Model", "State"]

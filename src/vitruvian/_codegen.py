@@ -40,9 +40,99 @@ def compile_function(function: casadi.Function, *, optimisation: str = "-O2",
         optimisation: Compiler optimisation flag.
         enabled: False returns ``function`` unchanged (the VM path).
     """
-    cc = compiler() if enabled else None
-    if cc is None:
+    if not enabled:
         return function
+    library = _compile_library(function, optimisation)
+    if library is None:
+        return function
+    return casadi.external(function.name(), str(library))
+
+
+class NativeFunction:
+    """Call a C-compiled CasADi function directly through ctypes, without CasADi's Python
+    layer (which costs tens of µs per call): dense numpy inputs in, dense numpy outputs out.
+
+    Build with :func:`native_function`; falls back to the CasADi function when no compiler is
+    available (``native`` is then False, the results are the same).
+    """
+
+    def __init__(self, function: casadi.Function, library: Path | None) -> None:
+        import ctypes
+
+        import numpy as np
+
+        self.function = function
+        self.name = function.name()
+        self.n_in, self.n_out = function.n_in(), function.n_out()
+        self._in_shapes = [function.size_in(i) for i in range(self.n_in)]
+        self._out_shapes = [function.size_out(i) for i in range(self.n_out)]
+        self.native = library is not None
+        if not self.native:
+            return
+        lib = ctypes.CDLL(str(library))
+        self._lib = lib
+        c_int, c_ll, c_double_p = ctypes.c_int, ctypes.c_longlong, ctypes.POINTER(ctypes.c_double)
+        work = getattr(lib, f"{self.name}_work")
+        sizes = [c_ll() for _ in range(4)]
+        work.argtypes = [ctypes.POINTER(c_ll)] * 4
+        work(*[ctypes.byref(s) for s in sizes])
+        sz_arg, sz_res, sz_iw, sz_w = (max(int(s.value), 1) for s in sizes)
+        self._inputs = [np.zeros(int(np.prod(s)), dtype=np.float64) for s in self._in_shapes]
+        self._outputs = [np.zeros(int(np.prod(s)), dtype=np.float64) for s in self._out_shapes]
+        self._arg = (c_double_p * max(sz_arg, self.n_in))()
+        self._res = (c_double_p * max(sz_res, self.n_out))()
+        for k, buf in enumerate(self._inputs):
+            self._arg[k] = buf.ctypes.data_as(c_double_p)
+        for k, buf in enumerate(self._outputs):
+            self._res[k] = buf.ctypes.data_as(c_double_p)
+        self._iw = (c_ll * sz_iw)()
+        self._w = (ctypes.c_double * sz_w)()
+        self._call = getattr(lib, self.name)
+        self._call.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p,
+                               ctypes.c_void_p, c_int]
+        self._call.restype = c_int
+        self._ptrs = (ctypes.addressof(self._arg), ctypes.addressof(self._res),
+                      ctypes.addressof(self._iw), ctypes.addressof(self._w))
+        for suffix in ("incref", "checkout"):
+            fn = getattr(lib, f"{self.name}_{suffix}", None)
+            if fn is not None and suffix == "incref":
+                fn()
+
+    def __call__(self, *inputs):
+        """Evaluate; returns a list of arrays shaped like the outputs (column-major filled).
+        The arrays are reused by the next call: copy them to keep them."""
+        import numpy as np
+
+        if not self.native:
+            out = self.function(*inputs)
+            out = out if isinstance(out, (list, tuple)) else [out]
+            return [np.asarray(o.full()) for o in out]
+        for buf, value in zip(self._inputs, inputs):
+            buf[:] = np.ravel(value, order="F")
+        status = self._call(*self._ptrs, 0)
+        if status:
+            raise RuntimeError(f"{self.name} returned {status}")
+        return [buf.reshape(shape, order="F") for buf, shape in zip(self._outputs,
+                                                                     self._out_shapes)]
+
+
+def native_function(function: casadi.Function, *, optimisation: str = "-O2",
+                    enabled: bool = True) -> NativeFunction:
+    """A :class:`NativeFunction` for ``function`` (outputs are densified first)."""
+    names_in = [function.name_in(i) for i in range(function.n_in())]
+    sym_in = [casadi.SX.sym(n, function.sparsity_in(i)) for i, n in enumerate(names_in)]
+    outputs = function(*sym_in)
+    outputs = outputs if isinstance(outputs, (list, tuple)) else [outputs]
+    dense = casadi.Function(function.name(), sym_in, [casadi.densify(o) for o in outputs],
+                            names_in, [function.name_out(i) for i in range(function.n_out())])
+    library = _compile_library(dense, optimisation) if enabled else None
+    return NativeFunction(dense, library)
+
+
+def _compile_library(function: casadi.Function, optimisation: str) -> Path | None:
+    cc = compiler()
+    if cc is None:
+        return None
     with tempfile.TemporaryDirectory() as tmp:
         name = function.name()
         generator = casadi.CodeGenerator(f"{name}.c", {"with_header": False})
@@ -52,16 +142,17 @@ def compile_function(function: casadi.Function, *, optimisation: str = "-O2",
     digest = hashlib.sha256((source + optimisation + cc).encode()).hexdigest()[:16]
     directory = cache_dir()
     library = directory / f"{name}_{digest}.so"
-    if not library.exists():
-        directory.mkdir(parents=True, exist_ok=True)
-        c_file = directory / f"{name}_{digest}.c"
-        c_file.write_text(source, encoding="utf-8")
-        partial = library.with_suffix(f".{os.getpid()}.tmp")
-        try:
-            subprocess.run([cc, "-shared", "-fPIC", optimisation, str(c_file), "-o", str(partial),
-                            "-lm"], check=True, capture_output=True, timeout=600)
-        except (subprocess.CalledProcessError, subprocess.TimeoutExpired, OSError):
-            partial.unlink(missing_ok=True)
-            return function
-        os.replace(partial, library)
-    return casadi.external(name, str(library))
+    if library.exists():
+        return library
+    directory.mkdir(parents=True, exist_ok=True)
+    c_file = directory / f"{name}_{digest}.c"
+    c_file.write_text(source, encoding="utf-8")
+    partial = library.with_suffix(f".{os.getpid()}.tmp")
+    try:
+        subprocess.run([cc, "-shared", "-fPIC", optimisation, str(c_file), "-o", str(partial),
+                        "-lm"], check=True, capture_output=True, timeout=900)
+    except (subprocess.CalledProcessError, subprocess.TimeoutExpired, OSError):
+        partial.unlink(missing_ok=True)
+        return None
+    os.replace(partial, library)
+    return library

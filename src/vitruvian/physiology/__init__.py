@@ -12,7 +12,7 @@ Example:
     >>> profile = ph.TaskProfile(man, (ph.Rest(120), ph.Cycling(360, power=100), ph.Rest(300)))
     >>> result = ph.simulate(profile)
     >>> round(result.summary().peak_heart_rate)
-    128
+    129
 
 Files: :func:`load_profile` reads the YAML/JSON profile format of ``vitruvian heart``;
 :func:`plot_heart_rate` (needs the ``plot`` extra) draws heart rate and VO2 against time.
@@ -87,25 +87,59 @@ from vitruvian.physiology.simulate import (
 )
 
 __all__ = [
-    # person
-    "Person", "vo2max", "max_stroke_volume", "baseline_vo2", "max_heart_rate",
+    "CSV_COLUMNS",
+    "CYCLING_DELTA_EFFICIENCY",
+    "GROSS_EFFICIENCY",
+    "HEAVY",
+    "MODERATE",
+    "OXYGEN_ENERGY_EQUIVALENT",
+    "ConstantPower",
+    "Cycling",
+    "HeartModel",
+    "KineticParameters",
+    "Lifting",
+    "OxygenKinetics",
+    "Person",
+    "Phase",
+    "PhaseSpan",
+    "PhaseSummary",
+    "PhysiologyResult",
+    "PowerSeries",
+    "Rest",
+    "Summary",
+    "TaskProfile",
+    "UptakeState",
+    "Walking",
+    "activity_power",
+    "amplitudes",
+    "basal_metabolic_rate",
+    "baseline_vo2",
+    "cardiac_output",
+    "cycling_power",
+    "harris_benedict",
+    "heart_rate",
     "hemoglobin_capacity",
-    # metabolism
-    "OXYGEN_ENERGY_EQUIVALENT", "GROSS_EFFICIENCY", "CYCLING_DELTA_EFFICIENCY",
-    "harris_benedict", "basal_metabolic_rate", "steady_state_vo2", "metabolic_power_of_vo2",
-    "metabolic_from_mechanical", "resting_metabolic_rate", "rest_power", "cycling_power",
-    "walking_power", "lift_energy", "lifting_power",
-    # oxygen kinetics
-    "KineticParameters", "MODERATE", "HEAVY", "OxygenKinetics", "amplitudes", "ramp_on",
-    "ramp_off", "UptakeState", "step_uptake", "simulate_uptake",
-    # heart
-    "HeartModel", "stroke_volume", "cardiac_output", "venous_saturation", "heart_rate",
-    # phases and profiles
-    "Phase", "Rest", "Cycling", "Walking", "Lifting", "ConstantPower", "PowerSeries",
-    "TaskProfile", "load_profile", "parse_profile", "read_power_series",
-    # simulation
-    "CSV_COLUMNS", "PhaseSpan", "PhaseSummary", "Summary", "PhysiologyResult",
-    "activity_power", "simulate", "simulate_power",
-    # plot
+    "lift_energy",
+    "lifting_power",
+    "load_profile",
+    "max_heart_rate",
+    "max_stroke_volume",
+    "metabolic_from_mechanical",
+    "metabolic_power_of_vo2",
+    "parse_profile",
     "plot_heart_rate",
+    "ramp_off",
+    "ramp_on",
+    "read_power_series",
+    "rest_power",
+    "resting_metabolic_rate",
+    "simulate",
+    "simulate_power",
+    "simulate_uptake",
+    "steady_state_vo2",
+    "step_uptake",
+    "stroke_volume",
+    "venous_saturation",
+    "vo2max",
+    "walking_power",
 ]

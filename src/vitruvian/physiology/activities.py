@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal, Protocol, runtime_checkable
+from typing import ClassVar, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,10 +29,17 @@ from vitruvian.physiology.person import Person
 
 @runtime_checkable
 class Phase(Protocol):
-    """What every phase provides."""
+    """What every phase provides: a duration [s], a label and its activity power."""
 
-    duration: float
-    label: str
+    @property
+    def duration(self) -> float:
+        """Duration [s]."""
+        ...
+
+    @property
+    def label(self) -> str:
+        """Name shown in plots and summaries."""
+        ...
 
     def activity_power(self, person: Person, t: NDArray[np.float64]) -> NDArray[np.float64]:
         """Metabolic power above basal [W] at times t [s] since the phase began."""
@@ -67,6 +74,8 @@ class Rest:
         label: Name shown in plots and summaries.
     """
 
+    activity: ClassVar[str] = "rest"
+
     duration: float
     label: str = "rest"
 
@@ -87,6 +96,8 @@ class Cycling:
         label: Name shown in plots (DEFAULT e.g. ``"cycling 100 W"``).
     """
 
+    activity: ClassVar[str] = "cycling"
+
     duration: float
     power: float
     label: str = ""
@@ -98,7 +109,7 @@ class Cycling:
             object.__setattr__(self, "label", f"cycling {self.power:g} W")
 
     def activity_power(self, person: Person, t: NDArray[np.float64]) -> NDArray[np.float64]:
-        return _constant(cycling_power(person, self.power), t)
+        return _constant(float(cycling_power(person, self.power)), t)
 
 
 @dataclass(frozen=True)
@@ -113,6 +124,8 @@ class Walking:
         terrain: Pandolf terrain factor, 1.0 (road, treadmill) to 2.1 (loose sand).
         label: Name shown in plots.
     """
+
+    activity: ClassVar[str] = "walking"
 
     duration: float
     speed: float
@@ -150,6 +163,8 @@ class Lifting:
         technique: ``"squat"`` or ``"stoop"`` for the part of the lift below 0.81 m.
         label: Name shown in plots.
     """
+
+    activity: ClassVar[str] = "lifting"
 
     duration: float
     rate: float
@@ -194,6 +209,8 @@ class ConstantPower:
         label: Name shown in plots.
     """
 
+    activity: ClassVar[str] = "power"
+
     duration: float
     metabolic_power: float | None = None
     mechanical_power: float | None = None
@@ -218,8 +235,9 @@ class ConstantPower:
     def activity_power(self, person: Person, t: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.metabolic_power is not None:
             return _constant(self.metabolic_power, t)
-        return _constant(metabolic_from_mechanical(self.mechanical_power,
-                                                   efficiency=self.efficiency), t)
+        mechanical = 0.0 if self.mechanical_power is None else self.mechanical_power
+        return _constant(float(metabolic_from_mechanical(mechanical,
+                                                         efficiency=self.efficiency)), t)
 
 
 @dataclass(frozen=True)
@@ -235,6 +253,8 @@ class PowerSeries:
         duration: [s], at most the span t[-1] - t[0] (DEFAULT the span).
         label: Name shown in plots.
     """
+
+    activity: ClassVar[str] = "series"
 
     t: NDArray[np.float64]
     power: NDArray[np.float64]
@@ -310,12 +330,12 @@ class TaskProfile:
 
 
 __all__ = [
-    "Phase",
-    "Rest",
-    "Cycling",
-    "Walking",
-    "Lifting",
     "ConstantPower",
+    "Cycling",
+    "Lifting",
+    "Phase",
     "PowerSeries",
+    "Rest",
     "TaskProfile",
+    "Walking",
 ]

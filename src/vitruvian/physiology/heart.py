@@ -153,8 +153,8 @@ def heart_rate(vo2: ArrayLike, person: Person, *,
 
 __all__ = [
     "HeartModel",
-    "stroke_volume",
     "cardiac_output",
-    "venous_saturation",
     "heart_rate",
+    "stroke_volume",
+    "venous_saturation",
 ]

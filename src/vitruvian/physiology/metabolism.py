@@ -259,18 +259,18 @@ def lifting_power(person: Person, rate: float, *, load: float, start_height: flo
 
 
 __all__ = [
-    "OXYGEN_ENERGY_EQUIVALENT",
-    "GROSS_EFFICIENCY",
     "CYCLING_DELTA_EFFICIENCY",
-    "harris_benedict",
+    "GROSS_EFFICIENCY",
+    "OXYGEN_ENERGY_EQUIVALENT",
     "basal_metabolic_rate",
-    "steady_state_vo2",
-    "metabolic_power_of_vo2",
-    "metabolic_from_mechanical",
-    "resting_metabolic_rate",
-    "rest_power",
     "cycling_power",
-    "walking_power",
+    "harris_benedict",
     "lift_energy",
     "lifting_power",
+    "metabolic_from_mechanical",
+    "metabolic_power_of_vo2",
+    "rest_power",
+    "resting_metabolic_rate",
+    "steady_state_vo2",
+    "walking_power",
 ]

@@ -90,16 +90,22 @@ class OxygenKinetics:
         moderate: Curve constants below the threshold.
         heavy: Curve constants above the threshold.
         threshold: Lactic-acidosis threshold as a fraction of VO2max (seed: ~65 %).
+        restart: A jump of the demand larger than this within one step starts a new response
+            curve at the current level, with its own phase 1 [L/min]; smaller changes in the
+            same direction (a ramp, a noisy series) stay on the current curve.
     """
 
     moderate: KineticParameters = field(default_factory=lambda: MODERATE)
     heavy: KineticParameters = field(default_factory=lambda: HEAVY)
     threshold: float = 0.65
+    restart: float = 0.05
 
     def __post_init__(self) -> None:
         if not 0.0 < self.threshold < 1.0:
             raise InputError(f"OxygenKinetics.threshold: {self.threshold} — must be a fraction "
                              f"of VO2max in (0, 1), e.g. 0.65.")
+        if not self.restart > 0.0:
+            raise InputError(f"OxygenKinetics.restart: {self.restart} — must be > 0 L/min.")
 
     def parameters(self, level: float, vo2max: float) -> KineticParameters:
         """The constants for a demand (ramp-on) or end-exercise level (ramp-off) [L/min]."""
@@ -201,11 +207,13 @@ class UptakeState:
         vo2: Current oxygen uptake [L/min].
         direction: +1 while rising, -1 while falling, 0 at steady state.
         anchor: Level at which the current rise or fall began [L/min].
+        target: The target of the last step [L/min].
     """
 
     vo2: float
     direction: int = 0
     anchor: float = 0.0
+    target: float = 0.0
 
 
 def _time_at(shape: _Shape, amount: float) -> float:
@@ -227,8 +235,8 @@ def step_uptake(state: UptakeState, demand: float, *, baseline: float, vo2max: f
     The target is the demand clipped to [baseline, VO2max] (uptake cannot exceed VO2max; the
     rest is met anaerobically). The current level is mapped onto the response curve, which
     starts at the level where the current rise (or fall) began, and moved along it by ``dt``,
-    stopping at the target. A rise keeps its start while the demand keeps pulling the same way,
-    so a ramp in power follows one curve; a reversal starts a new curve at the current level.
+    stopping at the target. A reversal or a jump in demand (``kinetics.restart``) starts a new
+    curve at the current level; a ramp in power stays on one curve.
 
     Args:
         state: The current state.
@@ -244,9 +252,10 @@ def step_uptake(state: UptakeState, demand: float, *, baseline: float, vo2max: f
     target = min(max(demand, baseline), vo2max)
     level = state.vo2
     if abs(target - level) <= _SNAP:
-        return UptakeState(target, 0, target)
+        return UptakeState(target, 0, target, target)
     direction = 1 if target > level else -1
-    anchor = state.anchor if direction == state.direction else level
+    same_curve = direction == state.direction and abs(target - state.target) <= kinetics.restart
+    anchor = state.anchor if same_curve else level
     if direction > 0:
         shape = _Shape.on(target - anchor, kinetics.parameters(target, vo2max))
         risen = shape(_time_at(shape, level - anchor) + dt)
@@ -256,8 +265,8 @@ def step_uptake(state: UptakeState, demand: float, *, baseline: float, vo2max: f
         fallen = shape(_time_at(shape, anchor - level) + dt)
         new = max(anchor - fallen, target)
     if abs(target - new) <= _SNAP:
-        return UptakeState(target, 0, target)
-    return UptakeState(new, direction, anchor)
+        return UptakeState(target, 0, target, target)
+    return UptakeState(new, direction, anchor, target)
 
 
 def simulate_uptake(demand: ArrayLike, *, baseline: float, vo2max: float,
@@ -277,7 +286,7 @@ def simulate_uptake(demand: ArrayLike, *, baseline: float, vo2max: float,
     """
     demand = np.asarray(demand, dtype=float)
     level = baseline if initial is None else float(initial)
-    state = UptakeState(level, 0, level)
+    state = UptakeState(level, 0, level, level)
     out = np.empty(demand.size + 1)
     out[0] = level
     for k, value in enumerate(demand):
@@ -288,14 +297,14 @@ def simulate_uptake(demand: ArrayLike, *, baseline: float, vo2max: float,
 
 
 __all__ = [
-    "KineticParameters",
-    "MODERATE",
     "HEAVY",
+    "MODERATE",
+    "KineticParameters",
     "OxygenKinetics",
-    "amplitudes",
-    "ramp_on",
-    "ramp_off",
     "UptakeState",
-    "step_uptake",
+    "amplitudes",
+    "ramp_off",
+    "ramp_on",
     "simulate_uptake",
+    "step_uptake",
 ]

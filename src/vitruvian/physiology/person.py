@@ -11,8 +11,13 @@ Defaults (seed §8.4 says only "set based on the physical characteristics"; see
 * VO2max at 25 yr [mL/(kg·min)]: men 42 / 48 / 58, women 35 / 40 / 50 for untrained / active /
   trained (typical norms: untrained young men 40-45, women 33-38), falling 1 % per year after
   25 yr (about 10 % per decade, Fleg et al. 2005), never below 40 % of the 25-yr value.
-* maximum stroke volume [mL]: men 110 / 130 / 160, women 90 / 105 / 125. The reference note's
-  80 mL for untrained women gives a resting heart rate near 88 bpm with Eq. 23; 90 mL gives ~78.
+* maximum stroke volume [mL]: men 110 / 130 / 160 at 75 kg, women 95 / 110 / 130 at 62 kg,
+  scaled in proportion to body mass (heart size scales about linearly with body mass; the
+  factor is kept within 0.7-1.4 because fat mass does not enlarge the heart). Without the
+  scaling, resting heart rate would rise with body mass, since baseline VO2 is per kilogram.
+  The reference note's 80 mL for untrained women gives a resting heart rate near 90 bpm with
+  Eq. 23 and the cardiac-output rule; 95 mL (within the 80-100 mL measured in untrained young
+  women) gives ~77 bpm.
 * baseline (resting) VO2: 1 MET = 3.5 mL/(kg·min) x mass (ACSM), never below the oxygen
   equivalent of the basal metabolic rate.
 * maximum heart rate: 208 - 0.7 age (Tanaka et al. 2001), or 220 - age on request.
@@ -38,11 +43,14 @@ VO2MAX_AT_25: dict[str, dict[str, float]] = {
     "male": {"untrained": 42.0, "active": 48.0, "trained": 58.0},
     "female": {"untrained": 35.0, "active": 40.0, "trained": 50.0},
 }
-#: Maximum stroke volume [mL] by sex and fitness level (DEFAULT).
+#: Maximum stroke volume [mL] by sex and fitness level at the reference body mass (DEFAULT).
 MAX_STROKE_VOLUME: dict[str, dict[str, float]] = {
     "male": {"untrained": 110.0, "active": 130.0, "trained": 160.0},
-    "female": {"untrained": 90.0, "active": 105.0, "trained": 125.0},
+    "female": {"untrained": 95.0, "active": 110.0, "trained": 130.0},
 }
+#: Body mass at which :data:`MAX_STROKE_VOLUME` applies [kg].
+STROKE_VOLUME_REFERENCE_MASS: dict[str, float] = {"male": 75.0, "female": 62.0}
+STROKE_VOLUME_SCALING = (0.7, 1.4)  # limits of the body-mass factor
 #: Oxygen-carrying capacity of blood [L O2 / L blood]: ~150 / 135 g Hb per L x 1.34 mL O2/g.
 HEMOGLOBIN_CAPACITY: dict[str, float] = {"male": 0.20, "female": 0.18}
 #: One metabolic equivalent [L O2 / (kg·min)] (ACSM).
@@ -129,7 +137,7 @@ def vo2max(person: Person) -> float:
 
     Example:
         >>> round(vo2max(Person(sex="male", age=30, body_mass=75.0, stature=1.76)), 3)
-        2.993
+        2.992
     """
     if person.vo2max is not None:
         return float(person.vo2max)
@@ -139,10 +147,20 @@ def vo2max(person: Person) -> float:
 
 
 def max_stroke_volume(person: Person) -> float:
-    """Maximum stroke volume f_max of the person [mL] (override or the default table)."""
+    """Maximum stroke volume f_max of the person [mL].
+
+    The override if given, else :data:`MAX_STROKE_VOLUME` for the sex and fitness level, scaled
+    by body mass / reference mass (75 kg men, 62 kg women), the factor clipped to 0.7-1.4.
+
+    Example:
+        >>> max_stroke_volume(Person(sex="male", age=30, body_mass=75.0, stature=1.76))
+        110.0
+    """
     if person.max_stroke_volume is not None:
         return float(person.max_stroke_volume)
-    return MAX_STROKE_VOLUME[person.sex][person.fitness]
+    low, high = STROKE_VOLUME_SCALING
+    factor = min(max(person.body_mass / STROKE_VOLUME_REFERENCE_MASS[person.sex], low), high)
+    return MAX_STROKE_VOLUME[person.sex][person.fitness] * factor
 
 
 def baseline_vo2(person: Person) -> float:
@@ -183,16 +201,16 @@ def hemoglobin_capacity(person: Person) -> float:
 
 
 __all__ = [
+    "HEMOGLOBIN_CAPACITY",
+    "MAX_STROKE_VOLUME",
+    "MET_VO2_PER_KG",
+    "VO2MAX_AT_25",
+    "Fitness",
     "Person",
     "Sex",
-    "Fitness",
-    "vo2max",
-    "max_stroke_volume",
     "baseline_vo2",
-    "max_heart_rate",
     "hemoglobin_capacity",
-    "VO2MAX_AT_25",
-    "MAX_STROKE_VOLUME",
-    "HEMOGLOBIN_CAPACITY",
-    "MET_VO2_PER_KG",
+    "max_heart_rate",
+    "max_stroke_volume",
+    "vo2max",
 ]

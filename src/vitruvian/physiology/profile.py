@@ -21,6 +21,7 @@ from __future__ import annotations
 import csv
 import difflib
 import json
+from collections.abc import Mapping
 from os import PathLike
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -126,6 +127,12 @@ PhaseSpec = Annotated[RestSpec | CyclingSpec | WalkingSpec | LiftingSpec | Power
                       Field(discriminator="activity")]
 
 
+_SPECS: dict[str, type[BaseModel]] = {
+    "rest": RestSpec, "cycling": CyclingSpec, "walking": WalkingSpec, "lifting": LiftingSpec,
+    "power": PowerSpec, "series": SeriesSpec,
+}
+
+
 class ProfileSpec(_Strict):
     """The whole file."""
 
@@ -146,23 +153,39 @@ def _path(loc: tuple[Any, ...]) -> str:
     return out
 
 
-def _message(error: dict[str, Any]) -> str:
+def _allowed_fields(loc: tuple[Any, ...]) -> list[str]:
+    """Field names allowed where an unexpected field ``loc`` was found."""
+    if loc and loc[0] == "person":
+        model: type[BaseModel] = PersonSpec
+    elif len(loc) >= 3 and loc[0] == "phases" and loc[2] in _SPECS:
+        model = _SPECS[loc[2]]
+    else:
+        model = ProfileSpec
+    return list(model.model_fields)
+
+
+def _message(error: Mapping[str, Any]) -> str:
     """One pydantic error as ``path: value — what is allowed``."""
     kind, loc, value = error["type"], tuple(error["loc"]), error.get("input")
     path = _path(loc)
     field_name = str(loc[-1]) if loc else ""
     unit = UNITS.get(field_name, "")
     if kind == "union_tag_invalid":
-        close = difflib.get_close_matches(str(value), ACTIVITIES, n=1)
+        tag = error.get("ctx", {}).get("tag", value)
+        close = difflib.get_close_matches(str(tag), ACTIVITIES, n=1)
         hint = f" Did you mean {close[0]!r}?" if close else ""
-        return (f"{path}.activity: {value!r} — unknown activity; expected one of "
+        return (f"{path}.activity: {tag!r} — unknown activity; expected one of "
                 f"{', '.join(ACTIVITIES)}.{hint}")
     if kind == "union_tag_not_found":
         return f"{path}.activity: missing — every phase needs one of {', '.join(ACTIVITIES)}."
     if kind == "missing":
         return f"{path}: missing — required{f' [{unit}]' if unit else ''}."
     if kind == "extra_forbidden":
-        return f"{path}: unexpected field (value {value!r}) — check the spelling."
+        allowed = _allowed_fields(loc)
+        close = difflib.get_close_matches(field_name, allowed, n=1)
+        hint = f" Did you mean {close[0]!r}?" if close else ""
+        return (f"{path}: unexpected field (value {value!r}).{hint} Allowed: "
+                f"{', '.join(allowed)}.")
     if kind == "literal_error":
         return f"{path}: {value!r} — must be {error['ctx']['expected']}."
     if kind.startswith(("float", "int")):
@@ -175,7 +198,8 @@ def _message(error: dict[str, Any]) -> str:
 
 
 def _validation_error(err: ValidationError) -> InputError:
-    errors = err.errors()
+    # A misspelt field also shows up as a missing one: report the misspelling first.
+    errors = sorted(err.errors(), key=lambda e: e["type"] != "extra_forbidden")
     more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" \
         if len(errors) > 1 else ""
     return InputError(_message(errors[0]) + more)
@@ -283,14 +307,18 @@ def load_profile(path: str | PathLike[str]) -> TaskProfile:
         raise InputError(f"profile {str(path)!r}: cannot read ({err.strerror}).") from err
     try:
         data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
-    except (json.JSONDecodeError, yaml.YAMLError) as err:
-        raise InputError(f"profile {path.name!r}: not valid "
-                         f"{'JSON' if path.suffix.lower() == '.json' else 'YAML'}: "
-                         f"{' '.join(str(err).split())}") from err
+    except json.JSONDecodeError as err:
+        raise InputError(f"profile {path.name!r}: not valid JSON: line {err.lineno}, column "
+                         f"{err.colno}: {err.msg}.") from err
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(err, "problem", None) or " ".join(str(err).split())
+        raise InputError(f"profile {path.name!r}: not valid YAML: {where}{problem}.") from err
     if not isinstance(data, dict):
         raise InputError(f"profile {path.name!r}: expected a mapping with 'person' and "
                          f"'phases'; got {type(data).__name__}.")
     return parse_profile(data, base_dir=path.parent)
 
 
-__all__ = ["load_profile", "parse_profile", "read_power_series", "ProfileSpec", "UNITS"]
+__all__ = ["UNITS", "ProfileSpec", "load_profile", "parse_profile", "read_power_series"]

@@ -41,11 +41,12 @@ SHIFT_LIMIT = 0.33
 
 @dataclass(frozen=True)
 class PhaseSpan:
-    """Where a phase sits in the result: its label and its start and end [s]."""
+    """Where a phase sits in the result: its label, start and end [s] and activity kind."""
 
     label: str
     start: float
     end: float
+    activity: str = "power"
 
 
 @dataclass(frozen=True)
@@ -102,19 +103,19 @@ class Summary:
         """A short human-readable report."""
         lines = [
             f"duration            {self.duration:8.0f} s ({self.duration / 60:.1f} min)",
-            f"energy expended     {self.energy:8.1f} kJ ({self.energy_kcal:.1f} kcal), "
-            f"mean {self.mean_metabolic_power:.0f} W",
-            f"heart rate          rest {self.resting_heart_rate:.0f}, mean "
+            (f"energy expended     {self.energy:8.1f} kJ ({self.energy_kcal:.1f} kcal), "
+            f"mean {self.mean_metabolic_power:.0f} W"),
+            (f"heart rate          rest {self.resting_heart_rate:.0f}, mean "
             f"{self.mean_heart_rate:.0f}, peak {self.peak_heart_rate:.0f} bpm "
-            f"(age-predicted max {self.max_heart_rate:.0f})",
-            f"oxygen uptake       mean {self.mean_vo2:.2f}, peak {self.peak_vo2:.2f} L/min "
-            f"(VO2max {self.vo2max:.2f}; peak {100 * self.peak_vo2 / self.vo2max:.0f} %)",
-            f"mean load           {100 * self.mean_vo2 / self.vo2max:.0f} % VO2max "
+            f"(age-predicted max {self.max_heart_rate:.0f})"),
+            (f"oxygen uptake       mean {self.mean_vo2:.2f}, peak {self.peak_vo2:.2f} L/min "
+            f"(VO2max {self.vo2max:.2f}; peak {100 * self.peak_vo2 / self.vo2max:.0f} %)"),
+            (f"mean load           {100 * self.mean_vo2 / self.vo2max:.0f} % VO2max "
             f"(8-h shift guideline: <= {100 * SHIFT_LIMIT:.0f} %); "
-            f"{self.time_above_threshold:.0f} s above the heavy-work threshold",
+            f"{self.time_above_threshold:.0f} s above the heavy-work threshold"),
             "",
-            f"{'phase':<28}{'start':>7}{'end':>7}{'HR mean':>9}{'HR end':>8}"
-            f"{'VO2 mean':>10}{'energy':>9}",
+            (f"{'phase':<28}{'start':>7}{'end':>7}{'HR mean':>9}{'HR end':>8}"
+            f"{'VO2 mean':>10}{'energy':>9}"),
             f"{'':<28}{'[s]':>7}{'[s]':>7}{'[bpm]':>9}{'[bpm]':>8}{'[L/min]':>10}{'[kJ]':>9}",
         ]
         for p in self.phases:
@@ -217,7 +218,8 @@ class PhysiologyResult:
 def _phase_spans(profile: TaskProfile) -> tuple[PhaseSpan, ...]:
     spans, start = [], 0.0
     for phase in profile.phases:
-        spans.append(PhaseSpan(phase.label, start, start + phase.duration))
+        kind = getattr(phase, "activity", type(phase).__name__.lower())
+        spans.append(PhaseSpan(phase.label, start, start + phase.duration, kind))
         start += phase.duration
     return tuple(spans)
 
@@ -228,8 +230,8 @@ def activity_power(profile: TaskProfile) -> NDArray[np.float64]:
     Second k is sampled at its middle, k + 0.5 s, so phases are resolved to the second.
     """
     spans = _phase_spans(profile)
-    n = max(int(math.ceil(profile.duration - 1e-9)), 1)
-    middle = np.arange(n) + 0.5
+    n = max(math.ceil(profile.duration - 1e-9), 1)
+    middle: NDArray[np.float64] = np.arange(n, dtype=float) + 0.5
     power = np.zeros(n)
     for span, phase in zip(spans, profile.phases, strict=True):
         rows = (middle >= span.start) & (middle < span.end)
@@ -239,9 +241,13 @@ def activity_power(profile: TaskProfile) -> NDArray[np.float64]:
     return power
 
 
+_KINETICS = OxygenKinetics()
+_HEART = HeartModel()
+
+
 def simulate_power(person: Person, power: ArrayLike, *,
-                   kinetics: OxygenKinetics = OxygenKinetics(),
-                   heart: HeartModel = HeartModel(),
+                   kinetics: OxygenKinetics = _KINETICS,
+                   heart: HeartModel = _HEART,
                    phases: tuple[PhaseSpan, ...] = ()) -> PhysiologyResult:
     """Vital signs for an activity-power series sampled once per second.
 
@@ -289,8 +295,8 @@ def simulate_power(person: Person, power: ArrayLike, *,
     )
 
 
-def simulate(profile: TaskProfile, *, kinetics: OxygenKinetics = OxygenKinetics(),
-             heart: HeartModel = HeartModel()) -> PhysiologyResult:
+def simulate(profile: TaskProfile, *, kinetics: OxygenKinetics = _KINETICS,
+             heart: HeartModel = _HEART) -> PhysiologyResult:
     """Simulate oxygen uptake, stroke volume, heart rate and energy over a task profile.
 
     Args:
@@ -307,7 +313,7 @@ def simulate(profile: TaskProfile, *, kinetics: OxygenKinetics = OxygenKinetics(
         >>> man = Person(sex="male", age=30, body_mass=75.0, stature=1.76)
         >>> result = simulate(TaskProfile(man, (Rest(60), Cycling(360, power=100), Rest(300))))
         >>> round(float(result.heart_rate[0])), round(float(result.heart_rate[420]))
-        (75, 128)
+        (75, 129)
     """
     return simulate_power(profile.person, activity_power(profile), kinetics=kinetics,
                           heart=heart, phases=_phase_spans(profile))
@@ -318,9 +324,9 @@ __all__ = [
     "SHIFT_LIMIT",
     "PhaseSpan",
     "PhaseSummary",
-    "Summary",
     "PhysiologyResult",
+    "Summary",
     "activity_power",
-    "simulate_power",
     "simulate",
+    "simulate_power",
 ]

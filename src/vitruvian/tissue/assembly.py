@@ -155,6 +155,10 @@ class Discretisation:
         self.connectivity = points.index.reshape(*shape_e, n_local)[:, 0, :]
         dofs = 3 * self.connectivity[:, :, None] + np.arange(3)
         self.element_dofs = dofs.reshape(self.n_elements, 3 * n_local)
+        params = self.parameters(0.0)
+        # largest modulus present (μ, κ, σ_max, tendon fibre modulus in tendon points) [Pa]
+        self.stiffness_scale = float(max(params[0].max(), params[1].max(), params[2].max(),
+                                         (params[8] * params[9]).max()))
         self._build_pattern()
 
     # ------------------------------------------------------------------ sparsity

@@ -127,6 +127,8 @@ def fusiform_muscle(
 
     The radius profile is a quadratic B-spline along the axis: constant ``tendon_radius`` over
     ``tendon_length`` at each end, swelling smoothly (C1) to ``belly_radius`` at mid-length.
+    The displacement basis is C0 across the tendon/belly boundaries (doubled knots), so the
+    strain can jump between the two materials.
 
     Args:
         length: Origin-to-insertion length [m].
@@ -157,12 +159,14 @@ def fusiform_muscle(
             f"{length:g} m muscle; keep 2 * tendon_length below 90% of length."
         )
     t = tendon_length / length
-    # Quadratic in w, spans: [0, t] tendon, belly in three spans, [1 - t, 1] tendon.
+    # Quadratic in w, spans: [0, t] tendon, belly in three spans, [1 - t, 1] tendon. The
+    # tendon/belly knots are doubled (C0) so the strain may jump at the material interface,
+    # as it must between a 1 GPa tendon and a soft belly; the radius stays C1 there.
     b = (1 - 2 * t) / 3
-    knots_w = np.array([0, 0, 0, t, t + b, t + 2 * b, 1 - t, 1, 1, 1], dtype=float)
-    # Quadratic B-spline value at the middle of the middle span is (r2 + 6 r3 + r4) / 8.
+    knots_w = np.array([0, 0, 0, t, t, t + b, t + 2 * b, 1 - t, 1 - t, 1, 1, 1], dtype=float)
+    # Quadratic B-spline value at the middle of the middle span is (r3 + 6 r4 + r5) / 8.
     peak = (8 * belly_radius - 2 * tendon_radius) / 6
-    radii = [tendon_radius, tendon_radius, tendon_radius, peak, tendon_radius, tendon_radius, tendon_radius]
+    radii = [tendon_radius] * 4 + [peak] + [tendon_radius] * 4
     # Control layers sit at the Greville points of the w knots, mapped to z.
     greville = np.array([knots_w[i + 1 : i + 3].mean() for i in range(len(radii))])
     unit = disk_surface(1.0)
@@ -223,16 +227,16 @@ def block(
 def quarter_annulus(inner: float, outer: float, thickness: float, *, name: str = "annulus") -> Muscle:
     """A quarter of a thick ring (inner, outer radius [m]) of ``thickness`` [m] along z.
 
-    u runs round the arc (exact quadratic NURBS, from +x to +y), v from the inner to the outer
-    radius (linear), w along z (linear). Faces: ``v0`` inner, ``v1`` outer, ``u0`` on the
-    plane y = 0, ``u1`` on x = 0.
+    u runs round the arc (exact quadratic NURBS, from +y to +x so that (u, v, w) is
+    right-handed), v from the inner to the outer radius (linear), w along z (linear). Faces:
+    ``v0`` inner, ``v1`` outer, ``u0`` on the plane x = 0, ``u1`` on y = 0.
     """
     if not 0 < inner < outer or thickness <= 0:
         raise ModelError(
             f"quarter annulus needs 0 < inner < outer and thickness > 0 [m]; got {inner!r}, "
             f"{outer!r}, {thickness!r}."
         )
-    arc = np.array([[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    arc = np.array([[0.0, 1.0], [1.0, 1.0], [1.0, 0.0]])
     w_arc = np.array([1.0, _S2 / 2, 1.0])
     P = np.zeros((3, 2, 2, 3))
     for j, radius in enumerate((inner, outer)):

@@ -57,6 +57,8 @@ class MuscleMaterial:
         linear_stretch: λ*, start of the linear passive region [-].
         tendon_modulus: Linear fibre modulus of tendon regions, E_t [Pa] (DEFAULT 1 GPa).
         tendon_shear_modulus: Ground-matrix shear modulus in tendon [Pa]; None = shear_modulus.
+        tendon_bulk_modulus: Volumetric penalty in tendon [Pa]; None = bulk_modulus. Keep it
+            well above the tendon stress or the decoupled law lets tendon volume grow.
         density: Reference mass density ρ_0 [kg/m³] (used by dynamics).
     """
 
@@ -69,6 +71,7 @@ class MuscleMaterial:
     linear_stretch: float = 1.4
     tendon_modulus: float = 1.0e9
     tendon_shear_modulus: float | None = None
+    tendon_bulk_modulus: float | None = None
     density: float = 1060.0
 
     def __post_init__(self) -> None:
@@ -82,6 +85,8 @@ class MuscleMaterial:
         _positive("density", self.density, "[kg/m^3]")
         if self.tendon_shear_modulus is not None:
             _positive("tendon_shear_modulus", self.tendon_shear_modulus, "[Pa]")
+        if self.tendon_bulk_modulus is not None:
+            _positive("tendon_bulk_modulus", self.tendon_bulk_modulus, "[Pa]")
         if not self.linear_stretch > self.optimal_fibre_stretch:
             raise ModelError(
                 f"material: linear_stretch λ* = {self.linear_stretch!r} must exceed "
@@ -114,10 +119,11 @@ class MuscleMaterial:
         activation = activation.ravel()
         tendon = tendon.ravel()
         mu_t = self.shear_modulus if self.tendon_shear_modulus is None else self.tendon_shear_modulus
+        kappa_t = self.bulk_modulus if self.tendon_bulk_modulus is None else self.tendon_bulk_modulus
         mu = np.where(tendon > 0.5, mu_t, self.shear_modulus)
         rows = [
             mu,
-            np.full_like(mu, self.bulk_modulus),
+            np.where(tendon > 0.5, kappa_t, self.bulk_modulus),
             np.full_like(mu, self.max_isometric_stress),
             np.full_like(mu, self.optimal_fibre_stretch),
             np.full_like(mu, self.passive_scale),

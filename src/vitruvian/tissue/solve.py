@@ -99,8 +99,9 @@ class NewtonOptions:
     """Newton solver settings.
 
     Attributes:
-        tolerance: Converged when |r_free| <= tolerance × force scale (largest of the internal
-            force norm including reactions, the inertia force norm, and a tiny floor).
+        tolerance: Converged when |r_free| <= tolerance × force scale (the larger of the
+            internal force norm including reactions and the inertia force norm), or below a
+            round-off floor of 1e-14 × (largest modulus) × V^(2/3).
         max_iterations: Per load step or time step.
         max_step_cuts: Load-step halvings allowed before giving up (static only).
         line_search: Backtrack on the residual norm.
@@ -272,29 +273,35 @@ class StressProblem:
         free, fixed = self.free, self.fixed
         u = u_start.copy()
         pending = target_fixed - u[fixed]
-        floor = 1e-14 * self.material.shear_modulus * disc.volume ** (2.0 / 3.0)
+        # Absolute floor: round-off level of forces in the stiffest material present.
+        floor = 1e-14 * disc.stiffness_scale * disc.volume ** (2.0 / 3.0)
         last_residual = math.inf
 
-        def residual(u_trial: Array, tangent: bool) -> tuple[Array, sp.csr_matrix | None, float, float]:
-            _, f, K, min_det = disc.assemble(u_trial, activation, tangent=tangent)
+        def evaluate(u_trial: Array, tangent: bool) -> tuple[float, Array, sp.csr_matrix | None, float, float]:
+            energy, f, K, min_det = disc.assemble(u_trial, activation, tangent=tangent)
             scale = float(np.linalg.norm(f)) if np.all(np.isfinite(f)) else math.inf
             if inertia is not None and np.all(np.isfinite(f)):
                 M, c, b = inertia
-                m_force = M @ (c * u_trial - b)
-                f = f + m_force
-                scale = max(scale, float(np.linalg.norm(m_force)))
+                Mu, Mb = M @ u_trial, M @ b
+                f = f + c * Mu - Mb
+                energy += float(0.5 * c * u_trial @ Mu - b @ Mu)
+                # round-off of c M u - M b scales with its terms, not with their difference
+                scale = max(scale, float(np.linalg.norm(c * Mu)), float(np.linalg.norm(Mb)))
                 if K is not None:
                     K = (K + c * M).tocsr()
-            return f, K, min_det, max(scale, floor)
+            return energy, f, K, min_det, scale
 
+        cached: tuple[float, Array, sp.csr_matrix | None, float, float] | None = None
+        full_steps = True
         for iteration in range(1, options.max_iterations + 1):
-            f, K, min_det, scale = residual(u, True)
+            energy, f, K, min_det, scale = cached if cached is not None else evaluate(u, True)
+            cached = None
             if not min_det > 0:
                 raise _StepFailed(f"an element inverted (min det F = {min_det:.3g})", iteration, math.nan)
             r_free = f[free]
             norm = float(np.linalg.norm(r_free))
             last_residual = norm
-            if not np.any(pending) and norm <= options.tolerance * scale:
+            if not np.any(pending) and norm <= max(options.tolerance * scale, floor):
                 return u, iteration - 1, norm
             assert K is not None
             rhs = -(r_free + K[free][:, fixed] @ pending)
@@ -307,21 +314,41 @@ class StressProblem:
             du = np.zeros_like(u)
             du[free] = du_free
             du[fixed] = pending
+            # Backtracking line search: Armijo on the potential energy (the weak form is its
+            # stationarity) while the Newton step clearly descends it; on the residual norm
+            # otherwise, e.g. near convergence, where energy differences drown in round-off.
+            # A step that still moves the supports is only shortened if it inverts an element.
+            slope = float(r_free @ du_free)
+            use_energy = slope < -1e-9 * (abs(energy) + floor)
             step = 1.0
             best: tuple[float, float] | None = None
-            for _ in range(8 if options.line_search else 1):
+            for _ in range(10 if options.line_search else 1):
                 trial = u + step * du
-                f_t, _, det_t, _ = residual(trial, False)
-                merit = float(np.linalg.norm(f_t[free])) if det_t > 0 else math.inf
-                if det_t > 0 and (np.any(pending) or merit <= (1 - 1e-4 * step) * norm):
+                # If the last full step was taken, expect this one too: assemble its tangent
+                # now for reuse in the next iteration.
+                evaluation = evaluate(trial, step == 1.0 and full_steps)
+                e_t, f_t, _, det_t, _ = evaluation
+                ok = bool(det_t > 0 and np.all(np.isfinite(f_t)))
+                merit = float(np.linalg.norm(f_t[free])) if ok else math.inf
+                if ok and np.any(pending):
                     best = (step, merit)
                     break
-                if det_t > 0 and (best is None or merit < best[1]):
+                if use_energy:
+                    accept = e_t <= energy + 1e-4 * step * slope
+                else:
+                    accept = merit <= (1 - 1e-4 * step) * norm
+                if ok and accept:
+                    best = (step, merit)
+                    break
+                if ok and (best is None or merit < best[1]):
                     best = (step, merit)
                 step *= 0.5
             if best is None:
                 raise _StepFailed("every line-search step inverted an element", iteration, norm)
             step = best[0]
+            full_steps = step == 1.0
+            if full_steps and evaluation[2] is not None:
+                cached = evaluation
             u = u + step * du
             pending = pending * (1 - step)
             if np.max(np.abs(pending), initial=0.0) < 1e-15:
@@ -341,7 +368,8 @@ class StressProblem:
         """Quasi-static load stepping: motions and activation ramp together from 0 to 1.
 
         Args:
-            steps: Initial number of equal load steps (halved adaptively on failure).
+            steps: Number of equal load steps; a failed step is halved, and the increment grows
+                back (never beyond ``1/steps``) after easy steps.
             options: Newton settings.
             progress: Called as ``progress(load_factor, message)`` after each accepted step.
 
@@ -382,6 +410,8 @@ class StressProblem:
             u, load = u_new, target
             total_iterations += iterations
             accepted += 1
+            if iterations <= options.max_iterations // 4:  # easy step: grow back towards 1/steps
+                increment = min(2 * increment, 1.0 / steps)
             if progress is not None:
                 progress(load, f"step {accepted}: {iterations} Newton iterations")
         return self._result(u, load, total_iterations, accepted, t0, residual)

@@ -1,0 +1,10 @@
+# Seated reach to a dashboard button: the cockpit task of make demo.
+name: seated dashboard reach
+human: {sex: male, percentile: 50}
+initial: seated.json            # legs and pelvis stay seated (not free)
+free: [spine, right_arm]        # the seed's 21-DOF chain
+targets:
+  - {point: right_index_tip, position: [0.55, -0.15, 0.98]}
+obstacles:
+  - {type: box, center: [0.72, 0.0, 0.85], size: [0.12, 1.2, 0.20]}   # dashboard
+measures: {discomfort: 1.0}

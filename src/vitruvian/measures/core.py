@@ -1,0 +1,191 @@
+"""The five Santos measures: joint displacement, effort, delta potential energy, discomfort,
+vision. Formulas and constants: reference notes performance-measures.md §3–§7 (seed Eqs. 5–6;
+Abdel-Malek & Arora 2013 Eqs. 3.13–3.16 and Table 3.3 for discomfort)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import casadi
+import numpy as np
+
+from vitruvian import _backend as B
+from vitruvian.errors import ProblemError
+from vitruvian.kinematics import Kinematics
+from vitruvian.model import Model
+
+DISCOMFORT_G = 1.0e6           # penalty scale G (Abdel-Malek & Arora 2013, Eq. 3.13)
+VISION_ACUITY_FACTOR = 7.0     # seed Eq. 6 (Kim et al. 2004)
+GRAVITY = 9.81                 # [m/s²]
+
+# Discomfort region weights γ (Abdel-Malek & Arora 2013, Table 3.3): spine 1e4, clavicle 1e8,
+# arm (shoulder, elbow, forearm, wrist) 1. DEFAULT for the regions the table does not cover:
+# hands 1 (like the arm), neck 1e4 and legs 1e4 (like the spine), pelvis 1e4.
+_REGION_WEIGHTS = {"spine": 1e4, "neck": 1e4, "pelvis": 1e4, "right_leg": 1e4, "left_leg": 1e4,
+                   "right_arm": 1.0, "left_arm": 1.0, "right_hand": 1.0, "left_hand": 1.0}
+
+
+def discomfort_region_weight(model: Model, dof_index: int) -> float:
+    """γ_i of one DOF (clavicle DOFs 1e8; otherwise by group, see ``_REGION_WEIGHTS``)."""
+    dof = model.dofs[dof_index]
+    if "clavicle" in dof.joint:
+        return 1e8
+    return _REGION_WEIGHTS.get(dof.group, 1.0)
+
+
+def _select(model: Model, q: Any, dofs: Sequence[int] | None) -> tuple[Any, np.ndarray]:
+    """The chosen DOFs' values (numeric (..., k) or a CasADi column) and their indices."""
+    indices = np.arange(model.n_dof) if dofs is None else np.asarray(dofs, dtype=int)
+    if B.is_symbolic(q):
+        q = casadi.vec(q)
+        return casadi.vertcat(*[q[int(i)] for i in indices]), indices
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1] != model.n_dof:
+        raise ProblemError(f"q has shape {q.shape}; expected (..., {model.n_dof}).")
+    return q[..., indices], indices
+
+
+def _sum(x: Any) -> Any:
+    return casadi.sum1(x) if B.is_symbolic(x) else np.sum(x, axis=-1)
+
+
+def joint_displacement(model: Model, q: Any, *, weights: Any = None,
+                       dofs: Sequence[int] | None = None) -> Any:
+    r"""Joint displacement from the neutral posture (seed Eq. 5):
+    :math:`f = \sum_i w_i (q_i - q_i^N)^2`.
+
+    Args:
+        q: Joint values (..., n_dof) [rad] or CasADi.
+        weights: w_i per selected DOF; default 1/Δ_i² (Δ_i = range; DEFAULT, reference §3),
+            which makes the measure dimensionless.
+        dofs: DOF indices to sum over (default all).
+    """
+    x, idx = _select(model, q, dofs)
+    span = model.upper[idx] - model.lower[idx]
+    w = 1.0 / span**2 if weights is None else np.asarray(weights, dtype=float)
+    return _sum(w * (x - model.neutral[idx]) ** 2)
+
+
+def effort(model: Model, q: Any, q_initial: Any, *, weights: Any = None,
+           dofs: Sequence[int] | None = None) -> Any:
+    r"""Effort: displacement from the initial posture, :math:`\sum_i w_i (q_i - q_i^0)^2`
+    (reference §4); weights as :func:`joint_displacement`.
+
+    Args:
+        q_initial: The starting posture (n_dof,) [rad] (numbers or CasADi).
+    """
+    x, idx = _select(model, q, dofs)
+    x0, _ = _select(model, q_initial, idx)
+    span = model.upper[idx] - model.lower[idx]
+    w = 1.0 / span**2 if weights is None else np.asarray(weights, dtype=float)
+    return _sum(w * (x - x0) ** 2)
+
+
+def delta_potential_energy(model: Model, q: Any) -> Any:
+    r"""Delta potential energy (reference §5): segments as lumped masses,
+    :math:`f = \sum_k (m_k g \Delta h_k)^2` [J²], Δh_k the rise of segment k's centre of mass
+    above its height in the neutral posture. DEFAULT lumps: every segment with mass.
+    """
+    kin = Kinematics(model, q)
+    neutral = Kinematics(model, model.neutral)
+    total = None
+    for k, seg in enumerate(model.segments):
+        if seg.mass <= 0:
+            continue
+        height = B.transform_point(kin.segment_pose(k), seg.com)
+        dz = (height[2] if B.is_symbolic(height) else height[..., 2]) - \
+            float(B.transform_point(neutral.segment_pose(k), seg.com)[2])
+        term = (seg.mass * GRAVITY * dz) ** 2
+        total = term if total is None else total + term
+    return total
+
+
+def joint_limit_penalty(model: Model, q: Any, *, dofs: Sequence[int] | None = None) -> Any:
+    r"""Per-DOF Marler joint-limit penalties QU_i + QL_i (reference §6), each in [0, 1]:
+    :math:`Q(r) = (0.5 \sin(5 r + 1.571) + 0.5)^{100}` with r the normalised distance to the
+    limit. Returns (..., k) or a CasADi column."""
+    x, idx = _select(model, q, dofs)
+    lower, upper = model.lower[idx], model.upper[idx]
+    span = upper - lower
+    r_upper = (upper - x) / span
+    r_lower = (x - lower) / span
+    return (0.5 * B.sin(5.0 * r_upper + 1.571) + 0.5) ** 100 + \
+        (0.5 * B.sin(5.0 * r_lower + 1.571) + 0.5) ** 100
+
+
+def discomfort(model: Model, q: Any, *, dofs: Sequence[int] | None = None) -> Any:
+    r"""Discomfort (Yang et al. 2004; Abdel-Malek & Arora 2013 Eqs. 3.13–3.16):
+
+    .. math:: f = \frac{1}{G}\sum_i \left[\gamma_i (\Delta q_i^{norm})^2 + G\,QU_i + G\,QL_i\right]
+
+    with :math:`\Delta q^{norm}_i = (q_i - q_i^N)/(q_i^U - q_i^L)`, G = 1e6 and the region
+    weights γ of :func:`discomfort_region_weight`. Dimensionless; each limit penalty adds
+    between 0 and 1.
+
+    Args:
+        dofs: DOF indices to sum over (default all; posture problems use the free DOFs).
+    """
+    x, idx = _select(model, q, dofs)
+    span = model.upper[idx] - model.lower[idx]
+    gamma = np.array([discomfort_region_weight(model, int(i)) for i in idx])
+    displacement = gamma * ((x - model.neutral[idx]) / span) ** 2 / DISCOMFORT_G
+    return _sum(displacement + joint_limit_penalty(model, q, dofs=idx))
+
+
+def line_of_sight_angle(model: Model, q: Any, target: Any) -> Any:
+    """Angle β [rad] between the line of sight (the head's forward axis, x at q = 0) and the
+    line from the mid-eye point to ``target`` [m] (seed §3.1.2)."""
+    kin = Kinematics(model, q)
+    eye = kin.position("eye_mid")
+    forward = B.column(kin.orientation("head"), 0)
+    if B.is_symbolic(eye) or B.is_symbolic(target):
+        to_target = casadi.vec(target) - eye if B.is_symbolic(target) else casadi.DM(target) - eye
+        cosine = casadi.dot(forward, to_target) / casadi.norm_2(to_target)
+        return casadi.acos(casadi.fmin(casadi.fmax(cosine, -1.0), 1.0))
+    to_target = np.asarray(target, dtype=float) - eye
+    cosine = np.sum(forward * to_target, axis=-1) / np.linalg.norm(to_target, axis=-1)
+    return np.arccos(np.clip(cosine, -1.0, 1.0))
+
+
+def acuity(beta: Any) -> Any:
+    """Visual acuity exp(−7 (1 − cos β)²) (seed Eq. 6, primary reading; reference §7)."""
+    if B.is_symbolic(beta):
+        return casadi.exp(-VISION_ACUITY_FACTOR * (1 - casadi.cos(beta)) ** 2)
+    return np.exp(-VISION_ACUITY_FACTOR * (1 - np.cos(beta)) ** 2)
+
+
+def _acuity_from_cosine(model: Model, q: Any, target: Any) -> Any:
+    kin = Kinematics(model, q)
+    eye = kin.position("eye_mid")
+    forward = B.column(kin.orientation("head"), 0)
+    if B.is_symbolic(eye) or B.is_symbolic(target):
+        tgt = casadi.vec(target) if B.is_symbolic(target) else casadi.DM(target)
+        to_target = tgt - eye
+        cosine = casadi.dot(forward, to_target) / casadi.sqrt(casadi.sumsqr(to_target) + 1e-12)
+        return casadi.exp(-VISION_ACUITY_FACTOR * (1 - cosine) ** 2)
+    to_target = np.asarray(target, dtype=float) - eye
+    cosine = np.sum(forward * to_target, axis=-1) / np.linalg.norm(to_target, axis=-1)
+    return np.exp(-VISION_ACUITY_FACTOR * (1 - cosine) ** 2)
+
+
+NECK_TILT_DOF = "neck_lateral_bending"   # rotation about the axis normal to the face
+
+
+def vision(model: Model, q: Any, target: Any) -> Any:
+    r"""Vision measure (reference §7 DEFAULT, equal weights):
+
+    .. math:: f = (1 - f_{acuity}(\beta)) + \sum_{i \in neck} (QU_i + QL_i)
+              + (\Delta q_{tilt}^{norm})^2
+
+    Args:
+        target: The point looked at [m], world frame (numbers or CasADi).
+    """
+    neck = [model.dof_index(name) for name in model.group("neck")]
+    tilt = model.dof_index(NECK_TILT_DOF)
+    x_tilt, _ = _select(model, q, [tilt])
+    span = model.upper[tilt] - model.lower[tilt]
+    tilt_term = ((x_tilt - model.neutral[tilt]) / span) ** 2
+    tilt_term = tilt_term[0] if B.is_symbolic(tilt_term) else tilt_term[..., 0]
+    return (1 - _acuity_from_cosine(model, q, target)) + \
+        _sum(joint_limit_penalty(model, q, dofs=neck)) + tilt_term

@@ -1,0 +1,497 @@
+"""PostureProblem: one posture, one NLP, built once and re-solved for new targets.
+
+minimise   S · Σ_k w_k f_k(q)                              (weighted measures, reference §8)
+subject to x_p(q) − x_p^target = 0        for every reach task (seed Eq. 4, as equalities)
+           (R_s(q) e)·p1 = (R_s(q) e)·p2 = 0, (R_s(q) e)·d ≥ 0   orientation (seed §3.2)
+           clearance(body sphere, obstacle) ≥ 0                  environment obstacles
+           ‖c_i(q) − c_j(q)‖² − (R_i + R_j)² ≥ 0                 self-collision (seed Eq. 7)
+           q^L ≤ q ≤ q^U over the free DOFs; the other DOFs are parameters.
+
+Targets, directions, the looked-at point and the values of the non-free DOFs are NLP
+parameters: ``solve(targets=...)`` only changes numbers (advanced IK, seed §3.4), warm-started
+from the previous solution. S is an internal scale (G = 1e6 when discomfort is optimised) that
+keeps the solver well conditioned; reported objectives are unscaled.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import casadi
+import numpy as np
+
+from vitruvian import measures
+from vitruvian.errors import NotConverged, ProblemError, UnknownNameError
+from vitruvian.kinematics import Kinematics
+from vitruvian.model import Model, State
+from vitruvian.posture.objectives import Discomfort, _Objective
+from vitruvian.posture.result import IPOPT_STATUS, PostureResult, SolverOptions, Status
+from vitruvian.posture.spheres import BodySphere, body_spheres, collision_pairs
+from vitruvian.posture.tasks import Obstacle, Orientation, Reach, _vector3, perpendicular_basis
+
+_MEASURE_NAMES = ("discomfort", "joint_displacement", "effort", "delta_potential_energy",
+                  "vision")
+
+
+class PostureProblem:
+    """A posture-prediction problem (seed §3): tasks, weighted measures, free DOFs, obstacles.
+
+    Args:
+        model: The human model.
+        tasks: :class:`Reach` and :class:`Orientation` tasks.
+        objectives: Weighted measures (default discomfort alone).
+        free: DOF groups (or single DOF names) that may move; default all. The other DOFs
+            keep their ``fixed`` value, else the ``initial`` posture's, else neutral.
+        fixed: ``{dof: value}`` held fixed [rad or m] (removed from the free set).
+        initial: Starting posture (State, array or posture-file path): the effort reference
+            and the first solve's start.
+        obstacles: Environment obstacles kept clear of the body spheres.
+        self_collision: Keep the body's own spheres apart (seed Eq. 7).
+        targets: Default target positions ``{key: (x, y, z)}`` [m] for ``solve()``.
+        look_at: The point the vision measure looks at [m]; default the first reach target.
+
+    >>> import vitruvian as vt
+    >>> model = vt.Model.from_anthropometry()
+    >>> problem = vt.posture.PostureProblem(model, tasks=[vt.posture.Reach("right_index_tip")],
+    ...                                     free=["spine", "right_arm"])
+    >>> result = problem.solve(targets={"right_index_tip": (0.45, -0.25, 1.2)})
+    >>> result.status.value, result.target_errors["right_index_tip"] < 1e-6
+    ('converged', True)
+    """
+
+    def __init__(self, model: Model, tasks: Sequence[Reach | Orientation] = (),
+                 objectives: Sequence[_Objective] = (Discomfort(),), *,
+                 free: Sequence[str] | None = None, fixed: Mapping[str, float] | None = None,
+                 initial: Any = None, obstacles: Sequence[Obstacle] = (),
+                 self_collision: bool = False,
+                 targets: Mapping[str, Any] | None = None, look_at: Any = None) -> None:
+        self.model = model
+        self.tasks = tuple(tasks)
+        self.objectives = tuple(objectives)
+        self.obstacles = tuple(obstacles)
+        self.self_collision = bool(self_collision)
+        self.reaches = tuple(t for t in self.tasks if isinstance(t, Reach))
+        self.orientations = tuple(t for t in self.tasks if isinstance(t, Orientation))
+        self._check_tasks()
+        if not self.objectives:
+            raise ProblemError("a posture problem needs at least one objective, e.g. "
+                               "Discomfort(weight=1.0).")
+        names = [o.name for o in self.objectives]
+        if len(set(names)) != len(names):
+            raise ProblemError(f"each measure may appear once among the objectives; got {names}.")
+
+        self.q_initial = self._initial_vector(initial)
+        fixed = dict(fixed or {})
+        fixed_state = model.state_from_joints(fixed, where="fixed")   # validates names/limits
+        free_idx = model.group_indices(free) if free is not None else np.arange(model.n_dof)
+        fixed_idx = np.array([model.dof_index(n) for n in fixed], dtype=int)
+        self.free_indices = np.setdiff1d(free_idx, fixed_idx)
+        if len(self.free_indices) == 0:
+            raise ProblemError("no DOF is free: give 'free' groups that are not all fixed.")
+        self.rest_indices = np.setdiff1d(np.arange(model.n_dof), self.free_indices)
+        rest = np.array(self.q_initial)
+        rest[fixed_idx] = fixed_state.q[fixed_idx]
+        self.rest_values = rest[self.rest_indices]
+        self.default_targets = {k: _vector3(v, f"target for {k!r}")
+                                for k, v in (targets or {}).items()}
+        for key in self.default_targets:
+            if key not in {r.key for r in self.reaches}:
+                raise UnknownNameError("target", key, [r.key for r in self.reaches])
+        self.look_at = None if look_at is None else _vector3(look_at, "look_at")
+        self.spheres: list[BodySphere] = []
+        self.pairs: list[tuple[int, int]] = []
+        if self.self_collision or self.obstacles:
+            self.spheres = body_spheres(model)
+        if self.self_collision:
+            self.pairs = self._moving_pairs(collision_pairs(model, self.spheres))
+        self._warm: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._solvers: dict[str, Any] = {}
+        self._build()
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_file(cls, path: str | Path) -> "PostureProblem":
+        """A problem from a task file (YAML or JSON; see :mod:`vitruvian.posture.taskfile`)."""
+        from vitruvian.posture.taskfile import load_task
+
+        return load_task(path).problem
+
+    def _check_tasks(self) -> None:
+        kin_names = set(self.model.landmark_names) | set(self.model.segment_names)
+        keys = []
+        for task in self.tasks:
+            if isinstance(task, Reach):
+                if task.point not in kin_names:
+                    raise UnknownNameError("landmark", task.point, self.model.landmark_names,
+                                           where="reach task")
+                if task.offset is not None and self.model.has_landmark(task.point):
+                    raise ProblemError(f"reach point {task.point!r} is a landmark; 'offset' "
+                                       f"applies to segment points only.")
+            elif isinstance(task, Orientation):
+                self.model.segment(task.segment)
+            else:
+                raise ProblemError(f"unknown task {task!r}; expected Reach or Orientation.")
+            keys.append(task.key)
+        if len(set(keys)) != len(keys):
+            raise ProblemError(f"two tasks share a key: {keys}; give each a distinct 'key'.")
+
+    def _initial_vector(self, initial: Any) -> np.ndarray:
+        if initial is None:
+            return np.array(self.model.neutral)
+        if isinstance(initial, State):
+            return np.array(initial.q)
+        if isinstance(initial, (str, Path)):
+            from vitruvian.io import read_posture
+
+            return np.array(read_posture(self.model, initial).q)
+        q = np.asarray(initial, dtype=float)
+        if q.shape != (self.model.n_dof,):
+            raise ProblemError(f"initial posture has shape {q.shape}; expected "
+                               f"({self.model.n_dof},).")
+        return q
+
+    def _moving_pairs(self, pairs: list[tuple[int, int]]) -> list[tuple[int, int]]:
+        """Keep pairs whose relative position depends on a free DOF."""
+        free = set(int(i) for i in self.free_indices)
+        keep = []
+        for i, j in pairs:
+            a = set(self.model.ancestors(self.model.segment(self.spheres[i].segment).parent_dof))
+            b = set(self.model.ancestors(self.model.segment(self.spheres[j].segment).parent_dof))
+            if (a ^ b) & free:
+                keep.append((i, j))
+        return keep
+
+    def _moving_spheres(self) -> list[int]:
+        free = set(int(i) for i in self.free_indices)
+        return [k for k, s in enumerate(self.spheres)
+                if set(self.model.ancestors(self.model.segment(s.segment).parent_dof)) & free]
+
+    def _build(self) -> None:
+        model = self.model
+        nf = len(self.free_indices)
+        x = casadi.SX.sym("q_free", nf)
+        p_targets = casadi.SX.sym("targets", 3 * len(self.reaches))
+        p_orient = casadi.SX.sym("orientations", 9 * len(self.orientations))
+        p_look = casadi.SX.sym("look_at", 3)
+        p_rest = casadi.SX.sym("q_rest", len(self.rest_indices))
+        p_initial = casadi.SX.sym("q_initial", model.n_dof)
+        q = casadi.SX.zeros(model.n_dof, 1)
+        for k, i in enumerate(self.free_indices):
+            q[int(i)] = x[k]
+        for k, i in enumerate(self.rest_indices):
+            q[int(i)] = p_rest[k]
+        kin = Kinematics(model, q)
+        dofs = self.free_indices
+        terms = [o.weight * o.value(model, q, dofs=dofs, q_initial=p_initial, look_at=p_look)
+                 for o in self.objectives]
+        objective = sum(terms[1:], terms[0])
+        self.objective_scale = max(o.solver_scale for o in self.objectives)
+
+        g, lbg, ubg, layout = [], [], [], []
+
+        def add(kind, key, expr, lower, upper):
+            start = sum(int(e.numel()) for e in g)
+            g.append(expr)
+            size = int(expr.numel())
+            lbg.extend([lower] * size)
+            ubg.extend([upper] * size)
+            layout.append((kind, key, slice(start, start + size)))
+
+        for k, reach in enumerate(self.reaches):
+            add("reach", reach.key, reach.position(kin) - p_targets[3 * k:3 * k + 3], 0.0, 0.0)
+        for k, task in enumerate(self.orientations):
+            v = casadi.mtimes(kin.orientation(task.segment), casadi.DM(task.axis))
+            d, p1, p2 = (p_orient[9 * k + 3 * j:9 * k + 3 * j + 3] for j in range(3))
+            add("orientation", task.key, casadi.vertcat(casadi.dot(v, p1), casadi.dot(v, p2)),
+                0.0, 0.0)
+            add("orientation_sign", task.key, casadi.dot(v, d), 0.0, casadi.inf)
+        centres = {}
+        moving = self._moving_spheres() if self.spheres else []
+        for k in set(moving) | {i for pair in self.pairs for i in pair}:
+            s = self.spheres[k]
+            centres[k] = kin.position(s.segment, s.offset)
+        for m_index, obstacle in enumerate(self.obstacles):
+            clear = [obstacle.clearance(centres[k], self.spheres[k].radius) for k in moving]
+            if clear:
+                add("obstacle", f"obstacle {m_index}", casadi.vertcat(*clear), 0.0, casadi.inf)
+        if self.pairs:
+            sep = [casadi.sumsqr(centres[i] - centres[j])
+                   - (self.spheres[i].radius + self.spheres[j].radius) ** 2 for i, j in self.pairs]
+            add("self_collision", "self", casadi.vertcat(*sep), 0.0, casadi.inf)
+
+        p = casadi.vertcat(p_targets, p_orient, p_look, p_rest, p_initial)
+        self._p_sizes = [p_targets.numel(), p_orient.numel(), 3, p_rest.numel(), model.n_dof]
+        g_all = casadi.vertcat(*g) if g else casadi.SX(0, 1)
+        self._nlp = {"x": x, "p": p, "f": self.objective_scale * objective, "g": g_all}
+        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
+        self._layout = layout
+        self._lbx = model.lower[self.free_indices]
+        self._ubx = model.upper[self.free_indices]
+        reach_exprs = [reach.position(kin) for reach in self.reaches]
+        self._reach_fn = casadi.Function("reach_positions", [x, p],
+                                         [casadi.vertcat(*reach_exprs) if reach_exprs
+                                          else casadi.SX(0, 1)])
+        self._terms_fn = casadi.Function("terms", [x, p], [casadi.vertcat(*terms), g_all])
+        # Everything a result reports, in one function (compiled on first use).
+        look = p_look
+        all_measures = casadi.vertcat(
+            measures.discomfort(model, q, dofs=dofs),
+            measures.joint_displacement(model, q, dofs=dofs),
+            measures.effort(model, q, p_initial, dofs=dofs),
+            measures.delta_potential_energy(model, q),
+            measures.vision(model, q, look))
+        landmarks = casadi.horzcat(*[kin.position(name) for name in model.landmark_names])
+        self._report_expr = casadi.Function(
+            "vt_posture_report", [x, p],
+            [casadi.vertcat(*terms), g_all, all_measures, landmarks,
+             casadi.vertcat(*reach_exprs) if reach_exprs else casadi.SX(0, 1)])
+        # The closest-posture problem (used when the targets cannot all be met).
+        distance = sum((casadi.sumsqr(e - p_targets[3 * k:3 * k + 3])
+                        for k, e in enumerate(reach_exprs)), casadi.SX(0))
+        keep = [i for i, (kind, _, _) in enumerate(layout) if kind != "reach"]
+        g_rest = casadi.vertcat(*[g[i] for i in keep]) if keep else casadi.SX(0, 1)
+        self._closest_nlp = {"x": x, "p": p, "g": g_rest,
+                             "f": 1e4 * distance + 1e-6 * self.objective_scale * objective}
+        self._closest_bounds = (
+            np.concatenate([self._lbg[layout[i][2]] for i in keep]) if keep else np.zeros(0),
+            np.concatenate([self._ubg[layout[i][2]] for i in keep]) if keep else np.zeros(0))
+
+    # ------------------------------------------------------------------ solving
+    @property
+    def n_free(self) -> int:
+        return len(self.free_indices)
+
+    def parameters(self, targets: Mapping[str, Any] | None = None,
+                   orientations: Mapping[str, Any] | None = None,
+                   look_at: Any = None) -> np.ndarray:
+        """The NLP parameter vector for these targets (validated)."""
+        values = dict(self.default_targets)
+        for key, value in (targets or {}).items():
+            if key not in {r.key for r in self.reaches}:
+                raise UnknownNameError("target", key, [r.key for r in self.reaches])
+            values[key] = _vector3(value, f"target for {key!r}")
+        missing = [r.key for r in self.reaches if r.key not in values]
+        if missing:
+            raise ProblemError(f"no target position given for {missing}; pass "
+                               f"solve(targets={{{missing[0]!r}: (x, y, z)}}) in metres.")
+        p_targets = np.concatenate([values[r.key] for r in self.reaches]) if self.reaches \
+            else np.zeros(0)
+        directions = {t.key: t.direction for t in self.orientations}
+        for key, value in (orientations or {}).items():
+            if key not in directions:
+                raise UnknownNameError("orientation", key, list(directions))
+            d = np.array(_vector3(value, f"direction for {key!r}", unit="-", nonzero=True))
+            directions[key] = tuple(d / np.linalg.norm(d))
+        blocks = []
+        for t in self.orientations:
+            d = np.array(directions[t.key])
+            p1, p2 = perpendicular_basis(d)
+            blocks += [d, p1, p2]
+        p_orient = np.concatenate(blocks) if blocks else np.zeros(0)
+        if look_at is not None:
+            look = np.array(_vector3(look_at, "look_at"))
+        elif self.look_at is not None:
+            look = np.array(self.look_at)
+        elif self.reaches:
+            look = p_targets[:3]
+        else:
+            look = np.array([1.0, 0.0, 1.6])
+        return np.concatenate([p_targets, p_orient, look, self.rest_values, self.q_initial])
+
+    def _ipopt(self, kind: str, options: SolverOptions, warm: bool) -> Any:
+        key = f"{kind}:{warm}:{options.max_iterations}:{options.tolerance}:{options.print_level}"
+        if key not in self._solvers:
+            opts = {"ipopt.print_level": options.print_level, "print_time": False,
+                    "ipopt.sb": "yes", "ipopt.max_iter": options.max_iterations,
+                    "ipopt.tol": options.tolerance,
+                    "ipopt.constr_viol_tol": options.constraint_tolerance,
+                    "error_on_fail": False}
+            if warm:
+                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                             "ipopt.warm_start_bound_push": 1e-9,
+                             "ipopt.warm_start_mult_bound_push": 1e-9})
+            opts.update({f"ipopt.{k}": v for k, v in options.extra.items()})
+            nlp = self._nlp if kind == "main" else self._closest_nlp
+            self._solvers[key] = casadi.nlpsol(f"posture_{kind}", "ipopt", nlp, opts)
+        return self._solvers[key]
+
+    def _sqp_solver(self, options: SolverOptions) -> Any:
+        key = f"sqp:{options.compile}"
+        if key not in self._solvers:
+            from vitruvian.posture.sqp import DenseSQP
+
+            self._solvers[key] = DenseSQP(self._nlp, self._lbg, self._ubg,
+                                          compile=options.compile)
+        return self._solvers[key]
+
+    def solve(self, targets: Mapping[str, Any] | None = None, *,
+              orientations: Mapping[str, Any] | None = None, look_at: Any = None,
+              initial: Any = None, options: SolverOptions | None = None,
+              allow_failure: bool = False) -> PostureResult:
+        """Predict the posture for these targets.
+
+        Args:
+            targets: ``{key: (x, y, z)}`` [m], world frame; defaults from the problem.
+            orientations: ``{key: direction}`` overriding the tasks' directions.
+            look_at: Point looked at by the vision measure [m].
+            initial: Start posture (State or (n_dof,) array); default the previous solution
+                (warm start), else the problem's initial posture.
+            options: :class:`SolverOptions`.
+            allow_failure: Return non-converged results instead of raising.
+
+        Returns:
+            A :class:`PostureResult` with status CONVERGED or ACCEPTABLE.
+
+        Raises:
+            NotConverged: the solve did not converge (``.result`` holds the closest posture and
+                its status, e.g. INFEASIBLE for a target out of reach), unless
+                ``allow_failure``.
+        """
+        options = options or SolverOptions()
+        started = time.perf_counter()
+        p = self.parameters(targets, orientations, look_at)
+        warm = initial is None and self._warm is not None
+        if initial is not None:
+            x0 = np.asarray(initial.q if isinstance(initial, State) else initial,
+                            dtype=float)[self.free_indices]
+        elif self._warm is not None:
+            x0 = self._warm[0]
+        else:
+            x0 = self.q_initial[self.free_indices]
+        x0 = np.clip(x0, self._lbx, self._ubx)
+        args = {"x0": x0, "p": p, "lbx": self._lbx, "ubx": self._ubx, "lbg": self._lbg,
+                "ubg": self._ubg}
+        if warm:
+            args.update(lam_x0=self._warm[1], lam_g0=self._warm[2])
+        iterations, used = 0, "ipopt"
+        status = Status.FAILED
+        # The fast SQP is for warm starts (advanced IK); cold solves go to IPOPT, which is
+        # robust far from the solution. "sqp" forces it. Multipliers are kept in CasADi's sign
+        # convention (L = f + λᵀg); the SQP uses L = f − λᵀg.
+        if options.solver == "sqp" or (options.solver == "auto" and
+                                       (warm or initial is not None)):
+            sqp = self._sqp_solver(options)
+            outcome = sqp.solve(x0, p, self._lbx, self._ubx,
+                                lam0=-self._warm[2] if warm else None,
+                                constraint_tolerance=options.constraint_tolerance * 0.1)
+            iterations, used, message = outcome.iterations, "sqp", f"SQP {outcome.message}"
+            if outcome.converged:
+                x, status = outcome.x, Status.CONVERGED
+                self._warm = (x, np.zeros_like(x), -outcome.lam_g)
+        if not status.ok and (options.solver != "sqp" or not self.reaches):
+            solver = self._ipopt("main", options, warm)
+            out = solver(**args)
+            stats = solver.stats()
+            x = out["x"].full().ravel()
+            message = stats.get("return_status", "unknown")
+            status = IPOPT_STATUS.get(message, Status.FAILED)
+            iterations += int(stats.get("iter_count", 0))
+            used = "ipopt"
+            violation = self._violation(x, p)
+            if status.ok and violation > 10 * options.constraint_tolerance:
+                status = Status.FAILED
+                message += f" (constraint violation {violation:.3g} above tolerance)"
+            if status.ok:
+                self._warm = (x, out["lam_x"].full().ravel(), out["lam_g"].full().ravel())
+        if not status.ok and self.reaches:
+            x, status, message, extra_iterations = self._closest(x0, p, options, message)
+            iterations += extra_iterations
+            used = "ipopt"
+        result = self._result(x, p, status, iterations, time.perf_counter() - started,
+                              used, message, compile=options.compile)
+        if not status.ok and not allow_failure:
+            raise NotConverged(self._failure_text(result), result)
+        return result
+
+    def _closest(self, x0: np.ndarray, p: np.ndarray, options: SolverOptions,
+                 main_message: str) -> tuple[np.ndarray, Status, str, int]:
+        solver = self._ipopt("closest", options, False)
+        lbg, ubg = self._closest_bounds
+        out = solver(x0=x0, p=p, lbx=self._lbx, ubx=self._ubx, lbg=lbg, ubg=ubg)
+        stats = solver.stats()
+        x = out["x"].full().ravel()
+        errors = self._target_errors(x, p)
+        worst = max(errors.values()) if errors else 0.0
+        if worst > 1e-4:
+            text = (f"target out of reach: the closest posture leaves "
+                    + ", ".join(f"{k} {v * 1000:.1f} mm" for k, v in errors.items())
+                    + f" (main solve: {main_message})")
+            return x, Status.INFEASIBLE, text, int(stats.get("iter_count", 0))
+        return x, Status.FAILED, f"main solve failed ({main_message}); targets reachable", \
+            int(stats.get("iter_count", 0))
+
+    def _failure_text(self, result: PostureResult) -> str:
+        return f"posture {result.status.value}: {result.message}"
+
+    def _target_errors(self, x: np.ndarray, p: np.ndarray) -> dict[str, float]:
+        positions = self._reach_fn(x, p).full().ravel()
+        targets = p[:3 * len(self.reaches)]
+        return {r.key: float(np.linalg.norm(positions[3 * k:3 * k + 3] - targets[3 * k:3 * k + 3]))
+                for k, r in enumerate(self.reaches)}
+
+    def _violation(self, x: np.ndarray, p: np.ndarray) -> float:
+        _, g = self._terms_fn(x, p)
+        g = g.full().ravel()
+        if g.size == 0:
+            return 0.0
+        return float(max(np.max(self._lbg - g), np.max(g - self._ubg), 0.0))
+
+    def full_q(self, x: np.ndarray, p: np.ndarray | None = None) -> np.ndarray:
+        """The whole posture for free-DOF values ``x``."""
+        q = np.empty(self.model.n_dof)
+        q[self.free_indices] = x
+        q[self.rest_indices] = self.rest_values if p is None else \
+            p[sum(self._p_sizes[:3]):sum(self._p_sizes[:4])]
+        return q
+
+    def _reporter(self, compile: bool) -> Any:
+        key = f"report:{compile}"
+        if key not in self._solvers:
+            from vitruvian._codegen import native_function
+
+            self._solvers[key] = native_function(self._report_expr, enabled=compile,
+                                                 optimisation="-O1")
+        return self._solvers[key]
+
+    def _result(self, x: np.ndarray, p: np.ndarray, status: Status, iterations: int,
+                wall_time: float, solver: str, message: str,
+                compile: bool = True) -> PostureResult:
+        model = self.model
+        q = self.full_q(x, p)
+        terms, g, values, landmarks, reached = (np.array(v) for v in
+                                                 self._reporter(compile)(x, p))
+        terms, g, values, reached = terms.ravel(), g.ravel(), values.ravel(), reached.ravel()
+        targets = p[:3 * len(self.reaches)]
+        violation = float(max(np.max(self._lbg - g, initial=0.0), np.max(g - self._ubg,
+                                                                         initial=0.0), 0.0))
+        return PostureResult(
+            state=State(q), status=status, joints=model.joints_dict(q),
+            objective=float(np.sum(terms)),
+            costs={o.name: float(v) for o, v in zip(self.objectives, terms)},
+            measures={name: float(v) for name, v in zip(_MEASURE_NAMES, values)},
+            landmarks={name: landmarks[:, k] for k, name in enumerate(model.landmark_names)},
+            target_errors={r.key: float(np.linalg.norm(reached[3 * k:3 * k + 3]
+                                                       - targets[3 * k:3 * k + 3]))
+                           for k, r in enumerate(self.reaches)},
+            max_violation=violation, iterations=iterations, wall_time=wall_time,
+            solver=solver, message=message)
+
+
+def measure_values(model: Model, q: np.ndarray, *, dofs: Any = None,
+                   q_initial: Any = None, look_at: Any = None) -> dict[str, float]:
+    """All five measures at a posture (discomfort/displacement/effort over ``dofs``)."""
+    q_initial = model.neutral if q_initial is None else q_initial
+    look = np.array([1.0, 0.0, 1.6]) if look_at is None else np.asarray(look_at, dtype=float)
+    return {
+        "discomfort": float(measures.discomfort(model, q, dofs=dofs)),
+        "joint_displacement": float(measures.joint_displacement(model, q, dofs=dofs)),
+        "effort": float(measures.effort(model, q, q_initial, dofs=dofs)),
+        "delta_potential_energy": float(measures.delta_potential_energy(model, q)),
+        "vision": float(measures.vision(model, q, look)),
+    }
+
+
+__all__ = ["PostureProblem", "measure_values"]

@@ -1,0 +1,112 @@
+"""Solver options, outcome status and the typed posture result."""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from vitruvian.model import State
+
+
+class Status(enum.Enum):
+    CONVERGED = "converged"          # IPOPT Solve_Succeeded / SQP met its tolerances
+    ACCEPTABLE = "acceptable"        # Solved_To_Acceptable_Level
+    INFEASIBLE = "infeasible"        # e.g. a target out of reach: the closest posture
+    MAX_ITERATIONS = "max_iterations"
+    FAILED = "failed"                # anything else; see PostureResult.message
+
+    @property
+    def ok(self) -> bool:
+        return self in (Status.CONVERGED, Status.ACCEPTABLE)
+
+
+IPOPT_STATUS = {
+    "Solve_Succeeded": Status.CONVERGED,
+    "Solved_To_Acceptable_Level": Status.ACCEPTABLE,
+    "Infeasible_Problem_Detected": Status.INFEASIBLE,
+    "Restoration_Failed": Status.INFEASIBLE,
+    "Maximum_Iterations_Exceeded": Status.MAX_ITERATIONS,
+}
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Solver settings.
+
+    Attributes:
+        solver: "auto" (the fast compiled SQP when it converges, else IPOPT), "sqp" or "ipopt".
+        max_iterations: Iteration limit of the main solve.
+        tolerance: Optimality tolerance (IPOPT ``tol``).
+        constraint_tolerance: Largest accepted constraint violation [m for reach].
+        compile: Compile the derivative functions to C when a compiler exists.
+        print_level: IPOPT print level (0 silent).
+        extra: Passed unchanged to IPOPT as ``ipopt.<key>``.
+    """
+
+    solver: Literal["auto", "sqp", "ipopt"] = "auto"
+    max_iterations: int = 300
+    tolerance: float = 1e-9
+    constraint_tolerance: float = 1e-7
+    compile: bool = True
+    print_level: int = 0
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class PostureResult:
+    """The outcome of one posture solve.
+
+    Attributes:
+        state: The posture (all DOFs).
+        status: See :class:`Status`; ``INFEASIBLE`` carries the closest posture.
+        joints: ``{dof: value}`` [rad or m].
+        objective: The weighted sum of the optimised measures (unscaled).
+        costs: Weighted value of each optimised measure.
+        measures: Every measure's (unweighted) value at the posture.
+        landmarks: World position of every landmark [m].
+        target_errors: Remaining distance of each reach target [m].
+        max_violation: Largest constraint residual (reach [m], orientation, clearance [m]).
+        iterations: Solver iterations (the closest-posture solve included).
+        wall_time: [s].
+        solver: Which solver produced the answer ("sqp" or "ipopt").
+        message: The solver's own words.
+    """
+
+    state: State
+    status: Status
+    joints: Mapping[str, float]
+    objective: float
+    costs: Mapping[str, float]
+    measures: Mapping[str, float]
+    landmarks: Mapping[str, np.ndarray]
+    target_errors: Mapping[str, float]
+    max_violation: float
+    iterations: int
+    wall_time: float
+    solver: str
+    message: str
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.state.q
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result-file object: a posture file plus the outcome fields."""
+        return {
+            "joints": dict(self.joints),
+            "status": self.status.value,
+            "objective": self.objective,
+            "costs": dict(self.costs),
+            "measures": dict(self.measures),
+            "max_violation": self.max_violation,
+            "target_errors": dict(self.target_errors),
+            "iterations": self.iterations,
+            "wall_time": self.wall_time,
+            "solver": self.solver,
+            "message": self.message,
+            "landmarks": {k: [float(c) for c in v] for k, v in self.landmarks.items()},
+        }

@@ -1,0 +1,154 @@
+"""A small dense SQP for advanced IK: compiled CasADi derivatives + a Goldfarb–Idnani QP.
+
+Each iteration makes one call to a compiled function that returns f, ∇f, g, ∂g/∂x and the
+exact Hessian of the Lagrangian; the Hessian is made positive definite by the smallest
+diagonal shift that lets a Cholesky factorisation succeed; the QP subproblem (equalities,
+inequalities and bounds) is solved by ``quadprog`` (dual active set, dense); an l1 merit
+line search globalises the steps. Warm-started from the previous posture and multipliers it
+typically converges in 2–5 iterations. Anything it cannot solve (an infeasible QP, a target
+out of reach) is reported so that the caller falls back to IPOPT.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+
+from vitruvian._codegen import native_function
+
+try:
+    import quadprog
+except ImportError:  # pragma: no cover - quadprog is a core dependency
+    quadprog = None
+
+
+@dataclass
+class SQPOutcome:
+    x: np.ndarray
+    lam_g: np.ndarray
+    converged: bool
+    iterations: int
+    message: str
+
+
+class DenseSQP:
+    """SQP over the NLP ``{x, p, f, g}`` with bounds ``lbg ≤ g ≤ ubg``, ``lbx ≤ x ≤ ubx``."""
+
+    def __init__(self, nlp: dict, lbg: np.ndarray, ubg: np.ndarray, *, compile: bool = True,
+                 name: str = "vt_sqp") -> None:
+        if quadprog is None:  # pragma: no cover
+            raise RuntimeError("quadprog is not installed")
+        x, p, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
+        ng = int(g.numel())
+        lam = casadi.SX.sym("lam", ng)
+        lagrangian = f - casadi.dot(lam, g) if ng else f
+        hessian = casadi.hessian(lagrangian, x)[0]
+        jac = casadi.jacobian(g, x) if ng else casadi.SX(0, x.numel())
+        evaluate = casadi.Function(f"{name}_eval", [x, p, lam],
+                                   [f, casadi.gradient(f, x), g, jac, hessian])
+        merit = casadi.Function(f"{name}_fg", [x, p], [f, g])
+        level = "-O1" if x.numel() > 40 else "-O2"
+        self._eval = native_function(evaluate, enabled=compile, optimisation=level)
+        self._fg = native_function(merit, enabled=compile, optimisation=level)
+        self.compiled = self._eval.native
+        self.n = int(x.numel())
+        self.lbg, self.ubg = np.asarray(lbg, float), np.asarray(ubg, float)
+        self.eq = np.flatnonzero(self.lbg == self.ubg)
+        self.lo = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.lbg))
+        self.up = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.ubg))
+
+    def _convexify(self, H: np.ndarray, J_eq: np.ndarray) -> tuple[np.ndarray | None, float]:
+        """A positive-definite matrix with the same QP solution where possible.
+
+        First H + ρ J_eqᵀ J_eq (unchanged on the equality-feasible set, so the step is the
+        exact-Hessian SQP step whenever the reduced Hessian is positive definite), then a
+        diagonal shift as the last resort.
+        """
+        try:
+            np.linalg.cholesky(H)
+            return H, 0.0
+        except np.linalg.LinAlgError:
+            pass
+        scale = max(1.0, float(np.max(np.abs(np.diag(H)))))
+        if J_eq.size:
+            JtJ = J_eq.T @ J_eq
+            rho = scale / max(float(np.max(np.diag(JtJ))), 1e-12) * 1e-3
+            for _ in range(4):   # beyond this Cholesky "succeeds" only by round-off
+                G = H + rho * JtJ
+                try:
+                    np.linalg.cholesky(G)
+                    return G, rho
+                except np.linalg.LinAlgError:
+                    rho *= 10.0
+        lowest = float(np.linalg.eigvalsh(H)[0])
+        shift = -lowest + 1e-6 * scale
+        return H + shift * np.eye(H.shape[0]), 0.0
+
+    def _violation(self, g: np.ndarray) -> np.ndarray:
+        return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
+
+    def solve(self, x0: np.ndarray, p: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, *,
+              lam0: np.ndarray | None = None, max_iterations: int = 15,
+              step_tolerance: float = 1e-9, constraint_tolerance: float = 1e-9) -> SQPOutcome:
+        x = np.clip(np.asarray(x0, dtype=float), lbx, ubx)
+        ng = self.lbg.size
+        lam = np.zeros(ng) if lam0 is None or len(lam0) != ng else np.array(lam0, dtype=float)
+        nu = 1.0
+        eye = np.eye(self.n)
+        eq, lo, up = self.eq, self.lo, self.up
+        meq = eq.size
+        for iteration in range(1, max_iterations + 1):
+            f, grad, g, J, H = self._eval(x, p, lam)
+            f = float(f[0, 0])
+            grad, g = grad.ravel().copy(), g.ravel().copy()
+            J = J.reshape(ng, self.n) if ng else np.zeros((0, self.n))
+            G, rho = self._convexify(0.5 * (H + H.T), J[eq])
+            if G is None:
+                return SQPOutcome(x, lam, False, iteration, "Hessian regularisation failed")
+            # quadprog: min ½ dᵀG d − aᵀd  s.t.  Cᵀd ≥ b, the first meq rows as equalities
+            C = np.hstack([J[eq].T, J[lo].T, -J[up].T, eye, -eye])
+            b_lo, b_up = self.lbg[lo] - g[lo], g[up] - self.ubg[up]
+            # Far from the targets the linearised constraints may be inconsistent with the
+            # bounds: relax them (Powell) by theta until the QP has a solution.
+            for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):
+                b = np.concatenate([-theta * g[eq], np.where(b_lo > 0, theta * b_lo, b_lo),
+                                    np.where(b_up > 0, theta * b_up, b_up), lbx - x, x - ubx])
+                try:
+                    d, _, _, _, multipliers, _ = quadprog.solve_qp(G, -grad, C, b, meq)
+                    break
+                except ValueError as err:
+                    failure = str(err)
+            else:
+                return SQPOutcome(x, lam, False, iteration, f"QP subproblem: {failure}")
+            lam_new = np.zeros(ng)
+            # the ρ J_eqᵀJ_eq term adds ρ·J_eq d = −ρ·θ·g_eq to the equality multipliers
+            lam_new[eq] = multipliers[:meq] + rho * theta * g[eq]
+            lam_new[lo] += multipliers[meq:meq + lo.size]
+            lam_new[up] -= multipliers[meq + lo.size:meq + lo.size + up.size]
+            violation = self._violation(g)
+            step = float(np.max(np.abs(d), initial=0.0))
+            if step <= step_tolerance and np.max(violation, initial=0.0) <= constraint_tolerance:
+                return SQPOutcome(x, lam_new, True, iteration, "converged")
+            # l1 merit line search
+            # penalty above the multipliers; allowed to fall again after a spurious spike
+            nu = max(0.5 * nu, 1.1 * float(np.max(np.abs(lam_new), initial=0.0)), 1e-3)
+            phi0 = f + nu * float(np.sum(violation))
+            slope = float(grad @ d) - nu * float(np.sum(violation))
+            t = 1.0
+            while True:
+                x_trial = np.clip(x + t * d, lbx, ubx)
+                f_t, g_t = self._fg(x_trial, p)
+                violation_t = self._violation(g_t.ravel())
+                phi = float(f_t[0, 0]) + nu * float(np.sum(violation_t))
+                if phi <= phi0 + 1e-4 * t * min(slope, 0.0) or t < 1e-3:
+                    break
+                t *= 0.5
+            x = x_trial
+            lam = lam + t * (lam_new - lam)
+            # Quadratic convergence: a full step this small leaves an error of its square.
+            if t == 1.0 and step <= 1e-7 and np.max(violation_t, initial=0.0) <= \
+                    constraint_tolerance:
+                return SQPOutcome(x, lam, True, iteration, "converged")
+        return SQPOutcome(x, lam, False, max_iterations, "maximum iterations")

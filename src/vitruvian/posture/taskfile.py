@@ -1,0 +1,200 @@
+"""Task files (YAML, JSON accepted), validated with pydantic.
+
+```yaml
+human: {sex: male, percentile: 50}          # or {sex: female, stature: 1.62, mass: 60}
+free: [spine, right_arm]                    # DOF groups or DOF names; default all
+fixed: {pelvis_tz: 0.0}                     # DOF values held fixed [rad or m]
+initial: start.json                         # posture file (relative to this file)
+targets:
+  - {point: right_index_tip, position: [0.55, -0.20, 1.10]}
+  - {point: right_forearm, offset: [0, 0, -0.1], position: [0.3, -0.3, 0.9], key: forearm}
+orientations:
+  - {segment: right_hand, axis: [0, 0, 1], direction: [0, 0, -1]}
+obstacles:
+  - {type: box, center: [0.6, 0.0, 0.8], size: [0.3, 0.8, 0.05]}
+self_collision: true
+measures: {discomfort: 1.0, vision: 0.2}    # weights; default discomfort only
+look_at: [0.6, 0.0, 1.0]                    # vision target; default the first target
+```
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from vitruvian.errors import InputError, VitruvianError
+from vitruvian.model import Model
+from vitruvian.posture.objectives import objective_from_name
+from vitruvian.posture.problem import PostureProblem
+from vitruvian.posture.tasks import Orientation, Reach, obstacle_from_dict
+
+Vector3 = tuple[float, float, float]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class HumanSpec(_Strict):
+    sex: Literal["male", "female"] = "male"
+    percentile: float | None = Field(default=None, ge=1, le=99)
+    stature: float | None = Field(default=None, gt=0, description="[m]")
+    mass: float | None = Field(default=None, gt=0, description="[kg]")
+    age: float = Field(default=30.0, gt=0)
+
+    def build(self) -> Model:
+        return Model.from_anthropometry(sex=self.sex, percentile=self.percentile,
+                                        stature=self.stature, body_mass=self.mass, age=self.age)
+
+
+class TargetSpec(_Strict):
+    point: str
+    position: Vector3
+    offset: Vector3 | None = None
+    key: str | None = None
+
+
+class OrientationSpec(_Strict):
+    segment: str
+    axis: Vector3 = (0.0, 0.0, 1.0)
+    direction: Vector3
+
+
+class ObstacleSpec(_Strict):
+    type: Literal["sphere", "capsule", "box", "plane"]
+    center: Vector3 | None = None
+    radius: float | None = Field(default=None, gt=0)
+    size: Vector3 | None = None
+    a: Vector3 | None = None
+    b: Vector3 | None = None
+    point: Vector3 | None = None
+    normal: Vector3 | None = None
+
+    def fields(self) -> dict[str, Any]:
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+
+class TaskSpec(_Strict):
+    name: str = ""
+    description: str = ""
+    human: HumanSpec = HumanSpec()
+    free: list[str] | None = None
+    fixed: dict[str, float] = {}
+    initial: str | None = None
+    targets: list[TargetSpec] = []
+    orientations: list[OrientationSpec] = []
+    obstacles: list[ObstacleSpec] = []
+    self_collision: bool = False
+    measures: dict[str, float] = {"discomfort": 1.0}
+    look_at: Vector3 | None = None
+
+    @field_validator("measures")
+    @classmethod
+    def _positive_weights(cls, value: dict[str, float]) -> dict[str, float]:
+        if not value:
+            raise ValueError("give at least one measure, e.g. {discomfort: 1.0}")
+        for name, weight in value.items():
+            if weight <= 0:
+                raise ValueError(f"weight of {name!r} is {weight}; weights must be > 0")
+        return value
+
+
+@dataclass(frozen=True)
+class Task:
+    """A loaded task: its specification, the model and the problem built from it."""
+
+    spec: TaskSpec
+    model: Model
+    problem: PostureProblem
+    path: Path | None
+
+    @property
+    def targets(self) -> dict[str, Vector3]:
+        return {t.key or t.point: tuple(t.position) for t in self.spec.targets}
+
+
+def _format_validation(err: ValidationError, where: str) -> str:
+    lines = []
+    for item in err.errors()[:3]:
+        location = ""
+        for part in item["loc"]:
+            location += f"[{part}]" if isinstance(part, int) else (f".{part}" if location else
+                                                                  str(part))
+        value = item.get("input")
+        shown = repr(value) if not isinstance(value, dict) else "{...}"
+        if len(shown) > 60:
+            shown = shown[:57] + "..."
+        lines.append(f"{location or 'file'}: {item['msg']} (got {shown})")
+    more = f" (+{len(err.errors()) - 3} more)" if len(err.errors()) > 3 else ""
+    return f"{where}: " + "; ".join(lines) + more
+
+
+def parse_task(data: Any, *, where: str = "task", base: Path | None = None) -> Task:
+    """Validate a task object and build its model and problem."""
+    if not isinstance(data, dict):
+        raise InputError(f"{where}: expected a mapping of task fields (human, targets, ...), got "
+                         f"{type(data).__name__}.")
+    try:
+        spec = TaskSpec.model_validate(data)
+    except ValidationError as err:
+        raise InputError(_format_validation(err, where)) from err
+    try:
+        model = spec.human.build()
+        initial = None
+        if spec.initial is not None:
+            path = Path(spec.initial)
+            if base is not None and not path.is_absolute():
+                path = base / path
+            initial = path
+        tasks: list[Any] = [Reach(t.point, offset=t.offset, key=t.key) for t in spec.targets]
+        tasks += [Orientation(o.segment, axis=o.axis, direction=o.direction)
+                  for o in spec.orientations]
+        problem = PostureProblem(
+            model, tasks, [objective_from_name(name, weight) for name, weight in
+                           spec.measures.items()],
+            free=spec.free, fixed=spec.fixed, initial=initial,
+            obstacles=[obstacle_from_dict(o.fields()) for o in spec.obstacles],
+            self_collision=spec.self_collision,
+            targets={t.key or t.point: t.position for t in spec.targets}, look_at=spec.look_at)
+    except VitruvianError as err:
+        if isinstance(err, InputError) or not isinstance(err, ValueError):
+            raise
+        raise InputError(f"{where}: {err}") from err
+    return Task(spec=spec, model=model, problem=problem, path=None)
+
+
+def read_task_data(path: str | Path) -> Any:
+    """Parse a YAML or JSON task file, with errors naming the file and line."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError as err:
+        raise InputError(f"task file {str(path)!r} does not exist.") from err
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"cannot read task file {str(path)!r}: {err}.") from err
+    if path.suffix.lower() == ".json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as err:
+            raise InputError(f"task file {str(path)!r} is not valid JSON: {err.msg} at line "
+                             f"{err.lineno}, column {err.colno}.") from err
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        place = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise InputError(f"task file {str(path)!r} is not valid YAML: {problem}{place}.") from err
+
+
+def load_task(path: str | Path) -> Task:
+    """Load and validate a task file; build its model and problem."""
+    path = Path(path)
+    task = parse_task(read_task_data(path), where=f"task file {str(path)!r}", base=path.parent)
+    return Task(spec=task.spec, model=task.model, problem=task.problem, path=path)

@@ -1,0 +1,28 @@
+"""Appearance: an anthropometric skin, automatic skin weights, deformation and pictures.
+
+The skin is generated from the model (sex, percentile, stature, mass): sized implicit
+primitives per segment, blended smoothly, meshed by marching cubes, smoothed and decimated
+(:mod:`~vitruvian.skin.shape`, :mod:`~vitruvian.skin.mesh`), bound to the skeleton by bone-heat
+weights (:mod:`~vitruvian.skin.weights`), posed by linear-blend or dual-quaternion skinning
+(:mod:`~vitruvian.skin.deform`) and drawn by a small software rasteriser
+(:mod:`~vitruvian.skin.render`) that needs no GPU or display.
+
+    >>> import vitruvian as vt, vitruvian.skin as vs            # doctest: +SKIP
+    >>> model = vt.Model.from_anthropometry(sex="female", percentile=5)
+    >>> skin = vs.build_skin(model)
+    >>> vertices = skin.pose(model, model.neutral, method="dqs")
+    >>> vs.render_posture(model, model.neutral, skin=skin, view="iso").save("out/neutral.png")
+
+Optional dependencies (the ``skin`` extra): scikit-image (marching cubes) and
+fast-simplification (decimation); the renderer and the file writers need only numpy.
+"""
+
+from vitruvian.skin.material import CLAY, SKIN, Material, skin_texture, texture_image
+from vitruvian.skin.picture import render_posture, render_skin
+from vitruvian.skin.render import Picture, render_meshes, write_png
+from vitruvian.skin.shape import BIND_JOINTS, bind_posture
+from vitruvian.skin.skin import Skin, build_skin, default_cache_dir
+
+__all__ = ["Skin", "build_skin", "default_cache_dir", "bind_posture", "BIND_JOINTS",
+           "render_posture", "render_skin", "render_meshes", "Picture", "write_png",
+           "Material", "SKIN", "CLAY", "skin_texture", "texture_image"]

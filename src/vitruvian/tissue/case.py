@@ -1,0 +1,249 @@
+"""Stress case files (YAML, validated with pydantic) and running them end to end.
+
+A case names a muscle shape, mesh, material, activation, the motion of its two ends and the
+analysis. Lengths are metres, moduli pascals, angles degrees (``rotation_deg``). Example::
+
+    name: biceps_active
+    muscle: {shape: fusiform, length: 0.30, belly_radius: 0.018, tendon_radius: 0.005,
+             tendon_length: 0.05}
+    mesh: {degree: 2, elements: [2, 2, 15]}
+    material: {bulk_modulus: 1.0e7, tendon_bulk_modulus: 1.0e9, tendon_shear_modulus: 1.0e6}
+    activation: 1.0
+    origin: {}                                 # clamped (bone fixed)
+    insertion: {translation: [0, 0, 0]}        # clamped: isometric
+    analysis: {type: quasi_static, steps: 10}
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from vitruvian.errors import InputError
+from vitruvian.tissue.geometry import Muscle, fusiform_muscle, strap_muscle
+from vitruvian.tissue.material import MuscleMaterial
+from vitruvian.tissue.solve import DynamicResult, FaceMotion, NewtonOptions, StressProblem, StressResult
+
+Positive = Annotated[float, Field(gt=0)]
+Vector3 = tuple[float, float, float]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class MuscleSpec(_Strict):
+    """Muscle shape and size [m]."""
+
+    shape: Literal["fusiform", "strap"] = "fusiform"
+    length: Positive
+    belly_radius: Positive | None = None
+    tendon_radius: Positive | None = None
+    tendon_length: float = Field(0.0, ge=0)
+    width: Positive | None = None
+    thickness: Positive | None = None
+
+    @model_validator(mode="after")
+    def _needs(self) -> "MuscleSpec":
+        if self.shape == "fusiform":
+            missing = [n for n in ("belly_radius", "tendon_radius") if getattr(self, n) is None]
+            missing += ["tendon_length"] if self.tendon_length <= 0 else []
+        else:
+            missing = [n for n in ("width", "thickness") if getattr(self, n) is None]
+        if missing:
+            raise ValueError(f"a {self.shape} muscle needs {', '.join(missing)} (positive, metres)")
+        return self
+
+    def build(self, name: str) -> Muscle:
+        """The coarse muscle solid."""
+        if self.shape == "fusiform":
+            return fusiform_muscle(length=self.length, belly_radius=self.belly_radius,  # type: ignore[arg-type]
+                                   tendon_radius=self.tendon_radius, tendon_length=self.tendon_length,  # type: ignore[arg-type]
+                                   name=name)
+        return strap_muscle(length=self.length, width=self.width, thickness=self.thickness,  # type: ignore[arg-type]
+                            tendon_length=self.tendon_length, name=name)
+
+
+class MeshSpec(_Strict):
+    """NURBS degree and elements (u, v across the muscle, w along it)."""
+
+    degree: int = Field(2, ge=1, le=4)
+    elements: tuple[Annotated[int, Field(ge=1, le=64)], Annotated[int, Field(ge=1, le=64)],
+                    Annotated[int, Field(ge=1, le=200)]] = (2, 2, 15)
+
+
+class MaterialSpec(_Strict):
+    """Material constants; omitted ones take :class:`MuscleMaterial` defaults."""
+
+    shear_modulus: float | None = None
+    bulk_modulus: float | None = None
+    max_isometric_stress: float | None = None
+    optimal_fibre_stretch: float | None = None
+    passive_scale: float | None = None
+    passive_exponent: float | None = None
+    linear_stretch: float | None = None
+    tendon_modulus: float | None = None
+    tendon_shear_modulus: float | None = None
+    tendon_bulk_modulus: float | None = None
+    density: float | None = None
+
+    def build(self) -> MuscleMaterial:
+        """Validated material (raises ModelError for non-positive moduli)."""
+        return MuscleMaterial(**{k: v for k, v in self.model_dump().items() if v is not None})
+
+
+class EndSpec(_Strict):
+    """Motion of one muscle end (its bone); all zeros clamps it; ``free: true`` releases it."""
+
+    free: bool = False
+    translation: Vector3 = (0.0, 0.0, 0.0)
+    rotation_deg: Vector3 = (0.0, 0.0, 0.0)
+    centre: Vector3 | None = None
+
+    def motion(self, face: Literal["w0", "w1"]) -> FaceMotion | None:
+        """The face motion, or None for a free end."""
+        if self.free:
+            return None
+        return FaceMotion(face, translation=self.translation,
+                          rotation=tuple(math.radians(a) for a in self.rotation_deg),  # type: ignore[arg-type]
+                          centre=self.centre)
+
+
+class AnalysisSpec(_Strict):
+    """Quasi-static load stepping, or Newmark dynamics (β = 1/4, γ = 1/2)."""
+
+    type: Literal["quasi_static", "dynamic"] = "quasi_static"
+    steps: int = Field(10, ge=1, le=10_000)
+    time_step: Positive = 0.01
+    duration: Positive = 0.2
+    ramp_time: Positive | None = None
+    tolerance: float = Field(1e-8, gt=0, lt=1)
+    max_iterations: int = Field(25, ge=1)
+
+
+class OutputSpec(_Strict):
+    """What to write."""
+
+    vtu: bool = True
+    png: bool = True
+    samples_per_element: int = Field(2, ge=1, le=8)
+
+
+class StressCase(_Strict):
+    """A whole stress analysis."""
+
+    name: str = "muscle"
+    muscle: MuscleSpec
+    mesh: MeshSpec = MeshSpec()
+    material: MaterialSpec = MaterialSpec()
+    activation: float = Field(0.0, ge=0.0, le=1.0)
+    origin: EndSpec = EndSpec()
+    insertion: EndSpec = EndSpec()
+    analysis: AnalysisSpec = AnalysisSpec()
+    output: OutputSpec = OutputSpec()
+
+    def problem(self) -> StressProblem:
+        """Build the refined muscle and the stress problem."""
+        muscle = self.muscle.build(self.name).refine(degree=self.mesh.degree, elements=self.mesh.elements)
+        supports = [m for m in (self.origin.motion("w0"), self.insertion.motion("w1")) if m is not None]
+        return StressProblem(muscle, self.material.build(), supports, activation=self.activation)
+
+
+def _format_errors(err: ValidationError, source: str) -> str:
+    lines = []
+    for item in err.errors():
+        where = ".".join(str(p) for p in item["loc"]) or "(top level)"
+        value = item.get("input")
+        shown = "" if isinstance(value, dict) else f" (got {value!r})"
+        lines.append(f"{where}: {item['msg']}{shown}")
+    return f"{source}: " + "; ".join(lines)
+
+
+def parse_case(data: object, *, source: str = "case") -> StressCase:
+    """Validate a case from a mapping (e.g. loaded YAML).
+
+    Raises:
+        InputError: naming each bad field, its value and what is allowed.
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: a stress case must be a mapping of fields; got {type(data).__name__}.")
+    try:
+        return StressCase.model_validate(data)
+    except ValidationError as err:
+        raise InputError(_format_errors(err, source)) from err
+
+
+def load_case(path: str | Path) -> StressCase:
+    """Read and validate a YAML stress case.
+
+    Raises:
+        InputError: if the file is missing, is not YAML, or a field is invalid.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise InputError(f"cannot read stress case {str(path)!r}: {err.strerror}.") from err
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise InputError(f"{path}: not valid YAML ({err}).") from err
+    return parse_case(data, source=str(path))
+
+
+@dataclass(frozen=True)
+class CaseOutcome:
+    """What :func:`run_case` produced."""
+
+    case: StressCase
+    problem: StressProblem
+    result: StressResult
+    dynamics: DynamicResult | None
+    files: dict[str, Path]
+    summary: dict[str, float | int]
+
+
+def run_case(case: StressCase, out_dir: str | Path, *,
+             progress: Callable[[float, str], None] | None = None) -> CaseOutcome:
+    """Solve a case and write ``<name>.vtu``, ``<name>_section.png`` and ``<name>_summary.json``.
+
+    Args:
+        case: The validated case.
+        out_dir: Output folder (created).
+        progress: ``progress(fraction, message)`` during the solve.
+
+    Raises:
+        NotConverged: if Newton fails (nothing but the summary of the failure is written).
+    """
+    from vitruvian.tissue import output
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    problem = case.problem()
+    options = NewtonOptions(tolerance=case.analysis.tolerance, max_iterations=case.analysis.max_iterations)
+    dynamics = None
+    if case.analysis.type == "quasi_static":
+        result = problem.solve_static(steps=case.analysis.steps, options=options, progress=progress)
+    else:
+        ramp = case.analysis.ramp_time or 0.5 * case.analysis.duration
+        dynamics = problem.solve_dynamic(time_step=case.analysis.time_step, duration=case.analysis.duration,
+                                         load=lambda t: min(1.0, t / ramp), options=options, progress=progress)
+        result = dynamics.final
+    files: dict[str, Path] = {}
+    if case.output.vtu:
+        files["vtu"] = output.write_vtu(out / f"{case.name}.vtu", problem, result,
+                                        per_element=case.output.samples_per_element)
+    if case.output.png:
+        files["png"] = output.plot_section(out / f"{case.name}_section.png", problem, result, title=case.name)
+    summary = output.summary(problem, result)
+    summary["case"] = case.name  # type: ignore[assignment]
+    files["summary"] = out / f"{case.name}_summary.json"
+    files["summary"].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    return CaseOutcome(case, problem, result, dynamics, files, summary)
