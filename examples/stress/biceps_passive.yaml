@@ -14,11 +14,14 @@ mesh:
   elements: [2, 2, 15]  # across, across, along the muscle
 material:               # Blemker et al. 2005 muscle constants are the defaults
   shear_modulus: 1.0e3        # neo-Hookean ground matrix mu = 2 G1 [Pa]
-  bulk_modulus: 1.0e7         # [Pa] 33 x sigma_max: keeps the active belly near-incompressible
+  bulk_modulus: 1.0e7         # [Pa] 33 x sigma_max: belly volume within ~10 %; much larger
+                              # values lock the quadratic elements (pressure oscillations)
   max_isometric_stress: 3.0e5 # sigma_max [Pa]
   tendon_modulus: 1.0e9       # tendon fibre modulus [Pa]
   tendon_shear_modulus: 1.0e6 # tendon matrix [Pa] (assumed)
   tendon_bulk_modulus: 1.0e9  # tendon volumetric penalty [Pa] (assumed)
+  passive_below_optimal: exponential  # (the default) FEBio form: no kink at lambda_ofl, so Newton
+                                      # converges in ~4 iterations a step instead of ~15
 activation: 0.0
 origin: {}              # clamped
 insertion:              # the forearm pulls the insertion 3 cm distally (10% stretch)

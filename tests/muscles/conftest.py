@@ -3,10 +3,11 @@ CasADi, which cannot share a process with the ``casadi`` package)."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
-import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -15,19 +16,27 @@ WORKER = Path(__file__).with_name("opensim_worker.py")
 DATA = Path(__file__).with_name("data")
 
 
-def opensim_available() -> bool:
+def opensim_installed() -> bool:
+    """True when the opensim wheel is installed (found without importing it here: its bundled
+    CasADi must not load into this process). Installed but not importable is a failure, not a
+    skip: the OpenSim tests never skip silently when OpenSim is there."""
+    if importlib.util.find_spec("opensim") is None:
+        return False
     probe = subprocess.run([sys.executable, "-c", "import opensim"], capture_output=True,
-                           cwd=os.path.dirname(WORKER))
-    return probe.returncode == 0
+                           check=False, cwd=tempfile.gettempdir(), text=True)
+    if probe.returncode != 0:
+        raise RuntimeError(f"opensim is installed but cannot be imported in a subprocess:\n"
+                           f"{probe.stderr[-2000:]}")
+    return True
 
 
-OPENSIM = opensim_available()
+OPENSIM = opensim_installed()
 
 
 def run_worker(*args: str, cwd: Path | None = None) -> object:
     """Run the OpenSim worker and return its JSON answer (the last line starting with { or [)."""
-    out = subprocess.run([sys.executable, str(WORKER), *map(str, args)], capture_output=True,
-                         text=True, cwd=cwd or WORKER.parent, timeout=300)
+    out = subprocess.run([sys.executable, str(WORKER), *map(str, args)], capture_output=True, check=False,
+                         text=True, cwd=cwd or tempfile.gettempdir(), timeout=300)
     if out.returncode != 0:
         raise RuntimeError(f"OpenSim worker failed ({out.returncode}):\n{out.stderr[-3000:]}")
     lines = [ln for ln in out.stdout.splitlines() if ln[:1] in "{["]

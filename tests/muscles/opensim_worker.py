@@ -13,12 +13,14 @@ Usage (the tests call it with ``subprocess``):
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
 from pathlib import Path
 
 import opensim as osim
+
+if hasattr(osim, "Logger"):          # no opensim.log in the caller's directory
+    osim.Logger.removeFileSink()
 
 
 def V(x, y, z):
@@ -103,7 +105,7 @@ def build_viapoint(out: Path) -> Path:
 
 
 def build_cylinder(out: Path) -> Path:
-    model, humerus, forearm, elbow = _arm("elbow_cylinder")
+    model, humerus, forearm, _elbow = _arm("elbow_cylinder")
     # Triceps-like: wraps posteriorly (-x) over a cylinder on the flexion axis.
     cyl = osim.WrapCylinder()
     cyl.setName("olecranon")
@@ -187,11 +189,16 @@ def build_sphere(out: Path, ball_joint: bool = False) -> Path:
     return _print(model, out / ("shoulder_ball.osim" if ball_joint else "shoulder_sphere.osim"))
 
 
-def build_custom(out: Path) -> Path:
+def build_coupled(out: Path) -> Path:
+    """The custom knee with its rotation coupled to flexion (CoordinateCouplerConstraint)."""
+    return build_custom(out, coupled=True)
+
+
+def build_custom(out: Path, coupled: bool = False) -> Path:
     """A knee-like CustomJoint: flexion about z, a coupled tilt about a skew axis (SimmSpline),
     and a translation along x (SimmSpline), plus an independent small rotation."""
     model = osim.Model()
-    model.setName("custom_joint")
+    model.setName("coupled_joint" if coupled else "custom_joint")
     thigh, shank = _body("thigh", 7.0), _body("shank", 3.0)
     model.addBody(thigh)
     model.addBody(shank)
@@ -246,6 +253,17 @@ def build_custom(out: Path) -> Path:
     c2.setRangeMin(-0.4)
     c2.setRangeMax(0.4)
     c2.setDefaultValue(0.1)
+    if coupled:
+        coupler = osim.CoordinateCouplerConstraint()
+        coupler.setName("rotation_follows_flexion")
+        independent = osim.ArrayStr()
+        independent.append("knee_angle")
+        coupler.setIndependentCoordinateNames(independent)
+        coupler.setDependentCoordinateName("knee_rotation")
+        function = osim.LinearFunction(-0.15, 0.02)
+        _KEEP.append(function)             # the constraint adopts it: never free it here
+        coupler.setFunction(function)
+        model.addConstraint(coupler)
     q = _muscle("quadriceps_like", 1200.0)
     q.addNewPathPoint("origin", thigh, V(0.03, -0.10, 0.01))
     q.addNewPathPoint("via", thigh, V(0.05, -0.38, 0.0))
@@ -255,7 +273,7 @@ def build_custom(out: Path) -> Path:
     h.addNewPathPoint("origin", thigh, V(-0.04, -0.05, 0.02))
     h.addNewPathPoint("insertion", shank, V(-0.03, -0.05, -0.02))
     model.addForce(h)
-    return _print(model, out / "custom_joint.osim")
+    return _print(model, out / ("coupled_joint.osim" if coupled else "custom_joint.osim"))
 
 
 _KEEP = []      # OpenSim's SWIG objects crash when torn down in the wrong order: keep them
@@ -347,7 +365,8 @@ def main() -> None:
         out = Path(sys.argv[2])
         out.mkdir(parents=True, exist_ok=True)
         models = {f.__name__[6:]: str(f(out)) for f in (build_viapoint, build_cylinder,
-                                                        build_sphere, build_custom)}
+                                                        build_sphere, build_custom,
+                                                        build_coupled)}
         models["ball"] = str(build_sphere(out, ball_joint=True))
         print(json.dumps({"models": models, "version": osim.__version__}))
     elif mode == "sweep":

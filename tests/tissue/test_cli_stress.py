@@ -85,6 +85,8 @@ def test_newton_failure_exits_1(tmp_path):
     result = runner.invoke(app, ["stress", str(case), "-o", str(tmp_path)])
     assert result.exit_code == 1
     assert "not converged" in result.stderr and "residual" in result.stderr
+    summary = json.loads((tmp_path / "biceps_active_summary.json").read_text())
+    assert summary["converged"] is False and summary["load_factor"] < 1.0
 
 
 def test_help_teaches_both_command_shapes():

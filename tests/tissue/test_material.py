@@ -32,8 +32,22 @@ FIBRE_TABLE = [  # stretch, alpha = 0, alpha = 1
 
 @pytest.mark.parametrize("stretch,passive,active", FIBRE_TABLE)
 def test_fibre_stress_matches_the_blemker_table(stretch, passive, active):
-    assert vtt.fibre_stress(stretch, 0.0) / 1e3 == pytest.approx(passive, abs=0.06)
-    assert vtt.fibre_stress(stretch, 1.0) / 1e3 == pytest.approx(active, abs=0.06)
+    zero_below = vtt.MuscleMaterial(passive_below_optimal="zero")  # the table's convention
+    assert vtt.fibre_stress(stretch, 0.0, zero_below) / 1e3 == pytest.approx(passive, abs=0.06)
+    assert vtt.fibre_stress(stretch, 1.0, zero_below) / 1e3 == pytest.approx(active, abs=0.06)
+    if stretch >= 1.0:  # the default (FEBio) form differs only below the optimal stretch
+        assert vtt.fibre_stress(stretch, 1.0) / 1e3 == pytest.approx(active, abs=0.06)
+
+
+def test_default_passive_curve_is_smooth_through_the_optimal_stretch():
+    material = vtt.MuscleMaterial()
+    h = 1e-6
+    f = vtt.passive_force_length(np.array([1 - h, 1.0, 1 + h]), material)
+    assert f[1] == 0.0
+    slope = material.passive_scale * material.passive_exponent
+    assert (f[1] - f[0]) / h == pytest.approx(slope, rel=1e-4)
+    assert (f[2] - f[1]) / h == pytest.approx(slope, rel=1e-4)
+    assert vtt.passive_force_length(0.8, material) < 0  # small compressive passive stress
 
 
 def test_active_curve_peaks_at_optimal_length_and_vanishes_outside():
@@ -74,13 +88,13 @@ def test_isochoric_fibre_stretch_gives_the_fibre_stress_deviator():
 
 @pytest.mark.parametrize("tendon,activation", [(0.0, 0.0), (0.0, 0.7), (1.0, 0.0)])
 def test_stress_and_tangent_are_exact_derivatives(tendon, activation, rng):
-    material = vtt.MuscleMaterial(bulk_modulus=1e5)
+    material = vtt.MuscleMaterial(bulk_modulus=1e5, passive_below_optimal="zero")
     F = np.eye(3) + 0.15 * rng.standard_normal((3, 3))
     a0 = rng.standard_normal(3)
     a0 /= np.linalg.norm(a0)
     E = green_strain_voigt(F[None])
     params = material.parameters(activation, tendon)
-    W, S, D = evaluate_law(E, a0[None], params)
+    _, S, D = evaluate_law(E, a0[None], params)
     h = 1e-7
     for k in range(6):
         step = np.zeros((1, 6))

@@ -37,14 +37,15 @@ def _distorted_block(rng, weight_variation):
 
 
 @pytest.mark.parametrize(
-    "scale,weight_variation,n_gauss,atol",
+    "scale,weight_variation,n_gauss,atol,volumetric",
     [
-        (1e-6, 0.0, None, 1e-18),  # small strain, polynomial (B-spline) map: exact
-        (0.25, 0.0, None, 1e-13),  # large strain, polynomial map: exact
-        (0.25, 0.3, 8, 1e-10),     # rational weights: exact up to quadrature of rational terms
+        (1e-6, 0.0, None, 1e-18, "pointwise"),  # small strain, polynomial (B-spline) map: exact
+        (0.25, 0.0, None, 1e-13, "pointwise"),  # large strain, polynomial map: exact
+        (0.25, 0.0, None, 1e-13, "linear_pressure"),
+        (0.25, 0.3, 8, 1e-10, "pointwise"),     # rational weights: exact up to quadrature
     ],
 )
-def test_patch_test_reproduces_an_affine_field(scale, weight_variation, n_gauss, atol, rng):
+def test_patch_test_reproduces_an_affine_field(scale, weight_variation, n_gauss, atol, volumetric, rng):
     """Distorted block, u = H X + b on all faces: interior control points must follow."""
     muscle = _distorted_block(rng, weight_variation)
     H = scale * np.array([[0.3, 0.1, -0.2], [0.05, -0.1, 0.15], [0.2, 0.0, 0.25]])
@@ -52,7 +53,7 @@ def test_patch_test_reproduces_an_affine_field(scale, weight_variation, n_gauss,
     supports = [vtt.FaceMotion(face, translation=tuple(b), gradient=tuple(map(tuple, H)),
                                centre=(0.0, 0.0, 0.0)) for face in ("u0", "u1", "v0", "v1", "w0", "w1")]
     problem = vtt.StressProblem(muscle, vtt.MuscleMaterial.neo_hookean(1e3, 1e5), supports,
-                                n_gauss=n_gauss)
+                                n_gauss=n_gauss, volumetric=volumetric)
     result = problem.solve_static(steps=2, options=vtt.NewtonOptions(tolerance=1e-12))
     P = muscle.solid.control_points.reshape(-1, 3)
     assert result.n_free_dofs == 24
@@ -62,12 +63,14 @@ def test_patch_test_reproduces_an_affine_field(scale, weight_variation, n_gauss,
                                atol=1e-6 * np.abs(sigma).max())
 
 
-def test_assembled_tangent_matches_finite_differences_of_the_residual(rng):
+@pytest.mark.parametrize("volumetric", ["pointwise", "linear_pressure", "mean_dilatation"])
+def test_assembled_tangent_matches_finite_differences_of_the_residual(volumetric, rng):
     muscle = vtt.fusiform_muscle(length=0.1, belly_radius=0.01, tendon_radius=0.004,
                                  tendon_length=0.02).refine(degree=2, elements=(2, 2, 5))
-    disc = vtt.Discretisation(muscle, vtt.MuscleMaterial(bulk_modulus=1e6, tendon_modulus=1e7))
+    disc = vtt.Discretisation(muscle, vtt.MuscleMaterial(bulk_modulus=1e6, tendon_modulus=1e7),
+                              volumetric=volumetric)
     u = 2e-4 * rng.standard_normal(disc.n_dofs)
-    energy, f, K, _ = disc.assemble(u, 0.8)
+    _, f, K, _ = disc.assemble(u, 0.8)
     du = 1e-9 * rng.standard_normal(disc.n_dofs)
     ep, fp, _, _ = disc.assemble(u + du, 0.8, tangent=False)
     em, fm, _, _ = disc.assemble(u - du, 0.8, tangent=False)
@@ -76,6 +79,7 @@ def test_assembled_tangent_matches_finite_differences_of_the_residual(rng):
     assert abs(K - K.T).max() <= 1e-9 * abs(K).max()
 
 
+@pytest.mark.slow
 def test_newmark_conserves_energy_of_an_undamped_vibration():
     """Average-acceleration Newmark: energy constant within 1 % over 100 periods."""
     muscle = vtt.block((0.2, 0.2, 1.0)).refine(degree=2, elements=(1, 1, 2))

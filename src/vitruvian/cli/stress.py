@@ -76,7 +76,9 @@ def run_command(
       NAME_section.png    von Mises and fibre stress on the mid-section
       NAME_summary.json   the printed numbers, SI units
 
-    Exit codes: 0 success, 1 Newton did not converge, 2 bad case file.
+    Exit codes: 0 success; 1 Newton did not converge (the last converged
+    load step is still written, "converged": false in the summary); 2 bad
+    case file.
 
     \b
     Example:
@@ -104,9 +106,9 @@ def run_command(
         return
     lines = [
         f"case {case.name}: activation {summary['activation']:.2f}, {case.analysis.type}",
-        f"  DOFs {summary['n_dofs']} ({summary['n_free_dofs']} free), {summary['n_elements']} "
-        f"elements, {summary['load_steps']} steps, {summary['newton_iterations']} Newton "
-        f"iterations, {summary['wall_time_s']:.2f} s",
+        (f"  DOFs {summary['n_dofs']} ({summary['n_free_dofs']} free), {summary['n_elements']} "
+         f"elements, {summary['load_steps']} steps, {summary['newton_iterations']} Newton "
+         f"iterations, {summary['wall_time_s']:.2f} s"),
         f"  peak von Mises, tendon: {_format_stress(float(summary['max_von_mises_tendon_Pa']))}",
         f"  peak von Mises, belly:  {_format_stress(float(summary['max_von_mises_belly_Pa']))}",
         f"  volume ratio J in [{summary['min_volume_ratio']:.4f}, {summary['max_volume_ratio']:.4f}]",

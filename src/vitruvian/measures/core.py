@@ -133,18 +133,25 @@ def discomfort(model: Model, q: Any, *, dofs: Sequence[int] | None = None) -> An
     return _sum(displacement + joint_limit_penalty(model, q, dofs=idx))
 
 
-def line_of_sight_angle(model: Model, q: Any, target: Any) -> Any:
-    """Angle β [rad] between the line of sight (the head's forward axis, x at q = 0) and the
-    line from the mid-eye point to ``target`` [m] (seed §3.1.2)."""
+def _sight_cosine(model: Model, q: Any, target: Any) -> Any:
+    """cos β between the head's forward axis (x at q = 0) and the eye→target line."""
     kin = Kinematics(model, q)
     eye = kin.position("eye_mid")
     forward = B.column(kin.orientation("head"), 0)
     if B.is_symbolic(eye) or B.is_symbolic(target):
-        to_target = casadi.vec(target) - eye if B.is_symbolic(target) else casadi.DM(target) - eye
-        cosine = casadi.dot(forward, to_target) / casadi.norm_2(to_target)
-        return casadi.acos(casadi.fmin(casadi.fmax(cosine, -1.0), 1.0))
+        tgt = casadi.vec(target) if B.is_symbolic(target) else casadi.DM(target)
+        to_target = tgt - eye
+        return casadi.dot(forward, to_target) / casadi.norm_2(to_target)
     to_target = np.asarray(target, dtype=float) - eye
-    cosine = np.sum(forward * to_target, axis=-1) / np.linalg.norm(to_target, axis=-1)
+    return np.sum(forward * to_target, axis=-1) / np.linalg.norm(to_target, axis=-1)
+
+
+def line_of_sight_angle(model: Model, q: Any, target: Any) -> Any:
+    """Angle β [rad] between the line of sight (the head's forward axis, x at q = 0) and the
+    line from the mid-eye point to ``target`` [m] (seed §3.1.2)."""
+    cosine = _sight_cosine(model, q, target)
+    if B.is_symbolic(cosine):
+        return casadi.acos(casadi.fmin(casadi.fmax(cosine, -1.0), 1.0))
     return np.arccos(np.clip(cosine, -1.0, 1.0))
 
 
@@ -153,20 +160,6 @@ def acuity(beta: Any) -> Any:
     if B.is_symbolic(beta):
         return casadi.exp(-VISION_ACUITY_FACTOR * (1 - casadi.cos(beta)) ** 2)
     return np.exp(-VISION_ACUITY_FACTOR * (1 - np.cos(beta)) ** 2)
-
-
-def _acuity_from_cosine(model: Model, q: Any, target: Any) -> Any:
-    kin = Kinematics(model, q)
-    eye = kin.position("eye_mid")
-    forward = B.column(kin.orientation("head"), 0)
-    if B.is_symbolic(eye) or B.is_symbolic(target):
-        tgt = casadi.vec(target) if B.is_symbolic(target) else casadi.DM(target)
-        to_target = tgt - eye
-        cosine = casadi.dot(forward, to_target) / casadi.sqrt(casadi.sumsqr(to_target) + 1e-12)
-        return casadi.exp(-VISION_ACUITY_FACTOR * (1 - cosine) ** 2)
-    to_target = np.asarray(target, dtype=float) - eye
-    cosine = np.sum(forward * to_target, axis=-1) / np.linalg.norm(to_target, axis=-1)
-    return np.exp(-VISION_ACUITY_FACTOR * (1 - cosine) ** 2)
 
 
 NECK_TILT_DOF = "neck_lateral_bending"   # rotation about the axis normal to the face
@@ -187,5 +180,7 @@ def vision(model: Model, q: Any, target: Any) -> Any:
     span = model.upper[tilt] - model.lower[tilt]
     tilt_term = ((x_tilt - model.neutral[tilt]) / span) ** 2
     tilt_term = tilt_term[0] if B.is_symbolic(tilt_term) else tilt_term[..., 0]
-    return (1 - _acuity_from_cosine(model, q, target)) + \
+    cosine = _sight_cosine(model, q, target)
+    exp = casadi.exp if B.is_symbolic(cosine) else np.exp
+    return (1 - exp(-VISION_ACUITY_FACTOR * (1 - cosine) ** 2)) + \
         _sum(joint_limit_penalty(model, q, dofs=neck)) + tilt_term

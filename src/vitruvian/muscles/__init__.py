@@ -1,7 +1,7 @@
 """Musculoskeletal modelling: muscle paths with smooth wrapping, moment arms by automatic
 differentiation, muscle forces by static optimisation (seed §9), and OpenSim ``.osim`` reading.
 
->>> import vitruvian as vt
+>>> import vitruvian as vt, vitruvian.muscles
 >>> model = vt.Model.from_anthropometry()
 >>> msk = vt.muscles.upper_extremity(model)                   # 28 muscles, 38 action lines
 >>> geometry = vt.muscles.MuscleGeometry(msk, coordinates=model.group("right_arm"))
@@ -33,9 +33,30 @@ from vitruvian.muscles.upper_extremity import SIGMA_MAX, upper_extremity
 from vitruvian.muscles.wrapping import WrapCylinder, WrapEllipsoid, WrapSphere
 
 __all__ = [
-    "PathPoint", "ConditionalPathPoint", "MovingPathPoint", "PathWrap", "Muscle",
-    "MusculoskeletalModel", "ModelSkeleton", "WrapSphere", "WrapCylinder", "WrapEllipsoid",
-    "MuscleGeometry", "ForceComponents", "read_osim", "OsimSkeleton", "StaticOptimization",
-    "StaticOptimizationResult", "Status", "Shortfall", "solve_static", "Constant", "Linear",
-    "SimmSpline", "upper_extremity", "SIGMA_MAX", "static_torques", "muscle_activations",
+    "SIGMA_MAX",
+    "ConditionalPathPoint",
+    "Constant",
+    "ForceComponents",
+    "Linear",
+    "ModelSkeleton",
+    "MovingPathPoint",
+    "Muscle",
+    "MuscleGeometry",
+    "MusculoskeletalModel",
+    "OsimSkeleton",
+    "PathPoint",
+    "PathWrap",
+    "Shortfall",
+    "SimmSpline",
+    "StaticOptimization",
+    "StaticOptimizationResult",
+    "Status",
+    "WrapCylinder",
+    "WrapEllipsoid",
+    "WrapSphere",
+    "muscle_activations",
+    "read_osim",
+    "solve_static",
+    "static_torques",
+    "upper_extremity",
 ]

@@ -118,8 +118,8 @@ class SimmSpline:
         pieces = [(lambda v, k=k: ys[k] + (v - xs[k]) * (b[k] + (v - xs[k]) * (c[k] + (v - xs[k])
                                                                               * d[k])))
                   for k in range(n - 1)]
-        below = lambda v: ys[0] + (v - xs[0]) * b[0]            # noqa: E731
-        above = lambda v: ys[-1] + (v - xs[-1]) * b[-1]          # noqa: E731
+        below = lambda v: ys[0] + (v - xs[0]) * b[0]
+        above = lambda v: ys[-1] + (v - xs[-1]) * b[-1]
         knots = np.concatenate([[-np.inf], xs, [np.inf]])
         return _piecewise(value, knots, [below, *pieces, above])
 
@@ -174,5 +174,12 @@ def _simm_coefficients(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.nda
     return b, c, d
 
 
-__all__ = ["ScalarFunction", "Constant", "Linear", "Polynomial", "Multiplier", "PiecewiseLinear",
-           "SimmSpline"]
+__all__ = [
+    "Constant",
+    "Linear",
+    "Multiplier",
+    "PiecewiseLinear",
+    "Polynomial",
+    "ScalarFunction",
+    "SimmSpline",
+]

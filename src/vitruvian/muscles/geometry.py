@@ -50,7 +50,7 @@ class MuscleGeometry:
             have one row per coordinate in this order.
         compile: Compile the CasADi functions to C (falls back to the VM without a compiler).
 
-    >>> import vitruvian as vt
+    >>> import vitruvian as vt, vitruvian.muscles
     >>> msk = vt.muscles.upper_extremity(vt.Model.from_anthropometry())
     >>> geometry = vt.muscles.MuscleGeometry(msk, coordinates=["right_elbow_flexion"])
     >>> r = geometry.moment_arms(msk.skeleton.default_q)
@@ -74,7 +74,8 @@ class MuscleGeometry:
         qs = casadi.vertcat(*[q[int(i)] for i in self.coordinate_index])
         J = casadi.jacobian(L, qs)
         self._L_of_q = casadi.Function("muscle_lengths", [q], [L])
-        geometry = casadi.Function("muscle_geometry", [q], [L, -J.T])
+        geometry = casadi.Function("muscle_geometry", [q], [casadi.densify(L),
+                                                            casadi.densify(-J.T)])
         lines = casadi.Function("muscle_lines", [q], [
             casadi.horzcat(*[p.insertion for p in paths]),
             casadi.horzcat(*[p.line_of_action for p in paths])])
@@ -84,6 +85,15 @@ class MuscleGeometry:
             geometry = compile_function(geometry)
         self._geometry = geometry
         self._lines = lines
+        # Low-overhead single-posture calls: CasADi's FunctionBuffer on fixed numpy buffers.
+        m = len(self.muscle_names)
+        self._q_buf = np.zeros(n)
+        self._L_buf = np.zeros(m)
+        self._R_buf = np.zeros(len(self.coordinate_names) * m)
+        self._buffer, self._buffer_eval = geometry.buffer()
+        self._buffer.set_arg(0, memoryview(self._q_buf))
+        self._buffer.set_res(0, memoryview(self._L_buf))
+        self._buffer.set_res(1, memoryview(self._R_buf))
         self._maps: dict[int, casadi.Function] = {}
         self._q_sym = q
 
@@ -101,8 +111,10 @@ class MuscleGeometry:
         flat, batch = self._q(q)
         N = flat.shape[0]
         if N == 1:
-            L, R = self._geometry(flat[0])
-            L, R = np.asarray(L).ravel(), np.asarray(R)
+            self._q_buf[:] = flat[0]
+            self._buffer_eval()
+            L = self._L_buf.copy()
+            R = self._R_buf.reshape(len(self.muscle_names), -1).T.copy()   # column-major
             if not batch:
                 return L, R
             return L.reshape(batch + L.shape), R.reshape(batch + R.shape)
@@ -130,7 +142,7 @@ class MuscleGeometry:
 
     def lines_of_action(self, q: Any) -> tuple[np.ndarray, np.ndarray]:
         """Insertion points [m] and unit force directions (towards the path), world, (n_m, 3)."""
-        flat, batch = self._q(q)
+        flat, _batch = self._q(q)
         if flat.shape[0] != 1:
             raise ModelError("lines_of_action takes one posture, shape (n_coordinates,).")
         P, U = self._lines(flat[0])
@@ -170,4 +182,4 @@ class MuscleGeometry:
                                axial=U @ k, lever=lever)
 
 
-__all__ = ["MuscleGeometry", "ForceComponents"]
+__all__ = ["ForceComponents", "MuscleGeometry"]

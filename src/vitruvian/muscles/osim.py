@@ -187,7 +187,7 @@ class OsimSkeleton:
             q[self._independent.index(name)] = float(value)
         return q
 
-    def poser(self, q: Any) -> "_OsimPoser":
+    def poser(self, q: Any) -> _OsimPoser:
         return _OsimPoser(self, q)
 
 
@@ -419,13 +419,14 @@ def read_osim(path: str | Path) -> MusculoskeletalModel:
                                                           else "+" + quadrant)
             if w.tag == "WrapSphere":
                 wraps[wname] = WrapSphere(wname, owner, T, float(_child_text(w, "radius", "0")),
-                                          side)
+                                          side, intersect_only=True)
             elif w.tag == "WrapCylinder":
                 wraps[wname] = WrapCylinder(wname, owner, T, float(_child_text(w, "radius", "0")),
-                                            side, float(_child_text(w, "length", "0.1")))
+                                            side, float(_child_text(w, "length", "1.0")),
+                                            finite=True)
             elif w.tag == "WrapEllipsoid":
                 dims = tuple(_floats(_child_text(w, "dimensions"), 3, wname))
-                wraps[wname] = WrapEllipsoid(wname, owner, T, dims, side)
+                wraps[wname] = WrapEllipsoid(wname, owner, T, dims, side, intersect_only=True)
             else:
                 unsupported.append(f"wrap object {wname!r} ({w.tag}) is not supported; muscles "
                                    f"using it are computed without it")
@@ -502,4 +503,4 @@ def _read_muscle(force: ET.Element, gp: ET.Element, frames: _Frames, wraps: dict
                   source=f"OpenSim model {force.tag}")
 
 
-__all__ = ["read_osim", "OsimSkeleton"]
+__all__ = ["OsimSkeleton", "read_osim"]

@@ -43,7 +43,7 @@ class Skeleton(Protocol):
     @property
     def segment_names(self) -> tuple[str, ...]: ...
 
-    def poser(self, q: Any) -> "Poser": ...
+    def poser(self, q: Any) -> Poser: ...
 
 
 class Poser(Protocol):
@@ -237,57 +237,127 @@ class MusculoskeletalModel:
 
     # ------------------------------------------------------------------ symbolic paths
     def path(self, muscle: Muscle, poser: Poser) -> PathGeometry:
-        """The effective path of ``muscle`` at the posture ``poser`` was built for."""
-        world: list[Any] = []
+        """The effective path of ``muscle`` at the posture ``poser`` was built for.
+
+        Points are kept in the frame of the body that carries them, so that a path piece
+        between two points on the body of a wrap object (or on one body) is a constant that
+        CasADi folds away instead of a symbolic expression.
+        """
+        poses: dict[str, Any] = {}
+
+        def pose(body: str | None) -> Any:
+            if body is None:
+                return None
+            if body not in poses:
+                poses[body] = poser.segment_pose(body)
+            return poses[body]
+
+        def world(point: tuple[str | None, Any]) -> Any:
+            body, local = point
+            if body is None:
+                return local
+            T = pose(body)
+            return casadi.mtimes(T[:3, :3], local) + T[:3, 3]
+
+        def in_frame(point: tuple[str | None, Any], body: str) -> Any:
+            if point[0] == body:
+                return point[1]
+            T = pose(body)
+            return casadi.mtimes(T[:3, :3].T, world(point) - T[:3, 3])
+
+        points: list[tuple[str | None, Any]] = []
         active: list[Any] = []
         for p in muscle.points:
-            T = poser.segment_pose(p.segment)
-            world.append(casadi.mtimes(T[:3, :3], p.local(poser)) + T[:3, 3])
+            points.append((p.segment, p.local(poser)))
             active.append(p.active(poser))
         # Straight pieces between consecutive active points. An inactive point takes the place
         # of the previous active one, so its pieces have zero length.
-        pieces: list[list[Any]] = []       # [a, b, first point index, arc]
-        prev = world[0]
-        for k in range(1, len(world)):
-            point = world[k] if active[k] is None else casadi.if_else(active[k], world[k], prev)
+        pieces: list[list[Any]] = []       # [a, b, first point index, 0.0] or an arc [.., None, len]
+        prev = points[0]
+        for k in range(1, len(points)):
+            point = points[k]
+            if active[k] is not None:
+                point = (None, casadi.if_else(active[k], world(point), world(prev)))
             pieces.append([prev, point, k - 1, 0.0])
             prev = point
         for pw in muscle.wraps:
             obj = self.wrap_objects[pw.wrap]
-            T = poser.segment_pose(obj.segment)
-            T_world_wrap = casadi.mtimes(T, casadi.DM(obj.T_segment_wrap))
-            R, o = T_world_wrap[:3, :3], T_world_wrap[:3, 3]
+            T_body_wrap = casadi.DM(obj.T_segment_wrap)
+            R, o = T_body_wrap[:3, :3], T_body_wrap[:3, 3]
             start = 0 if pw.start is None else pw.start
-            end = len(world) - 1 if pw.end is None else pw.end
+            end = len(points) - 1 if pw.end is None else pw.end
+            # Like OpenSim, a wrap object acts on one piece in its range: the first piece
+            # that cuts it, else the wrapped piece whose length grows least.
+            candidates = [i for i, piece in enumerate(pieces)
+                          if piece[3] is not None and start <= piece[2] < end]
+            results = {}
+            for i in candidates:
+                a, b = pieces[i][0], pieces[i][1]
+                A = casadi.mtimes(R.T, in_frame(a, obj.segment) - o)
+                Bp = casadi.mtimes(R.T, in_frame(b, obj.segment) - o)
+                results[i] = obj.wrap(A, Bp)
+            chosen = _choose(candidates, results)
             new: list[list[Any]] = []
-            for piece in pieces:
-                a, b, k, arc = piece[:4]
-                if not (start <= k < end) or arc is None:
+            for i, piece in enumerate(pieces):
+                if i not in results:
                     new.append(piece)
                     continue
-                res = obj.wrap(casadi.mtimes(R.T, a - o), casadi.mtimes(R.T, b - o))
-                t1 = casadi.mtimes(R, res.t1) + o
-                t2 = casadi.mtimes(R, res.t2) + o
+                a, b, k, arc = piece[:4]
+                res, pick = results[i], chosen[i]
+                t1 = (obj.segment, casadi.if_else(pick, casadi.mtimes(R, res.t1) + o,
+                                                  in_frame(b, obj.segment)))
+                t2 = (obj.segment, casadi.if_else(pick, casadi.mtimes(R, res.t2) + o,
+                                                  in_frame(b, obj.segment)))
                 new.append([a, t1, k, arc])
-                new.append([t1, t2, k, None, res.arc])     # the arc on the surface
+                new.append([t1, t2, k, None, casadi.if_else(pick, res.arc, 0.0)])
                 new.append([t2, b, k, 0.0])
             pieces = new
         length = 0
-        points = [world[0]]
+        path_points = [world(points[0])]
         for piece in pieces:
             if piece[3] is None:                               # a wrap arc
                 length = length + piece[4]
+            elif piece[0][0] is not None and piece[0][0] == piece[1][0]:
+                length = length + norm(piece[1][1] - piece[0][1])
             else:
-                length = length + norm(piece[1] - piece[0])
-            points.append(piece[1])
-        insertion = world[-1]
-        anchor = world[0]
+                length = length + norm(world(piece[1]) - world(piece[0]))
+            path_points.append(world(piece[1]))
+        insertion = world(points[-1])
+        anchor = path_points[0]
         for piece in pieces:                 # the last point before the insertion, distinct
             if piece[3] is not None:
-                anchor = casadi.if_else(norm(piece[0] - insertion) > 1e-9, piece[0], anchor)
+                a = world(piece[0])
+                anchor = casadi.if_else(norm(a - insertion) > 1e-9, a, anchor)
         line = (anchor - insertion) / norm(anchor - insertion)
-        return PathGeometry(length=length, points=points, insertion=insertion,
+        return PathGeometry(length=length, points=path_points, insertion=insertion,
                             line_of_action=line)
+
+
+def _choose(candidates: list[int], results: dict[int, Any]) -> dict[int, Any]:
+    """Symbolic 0/1 choice of the piece a wrap object acts on (OpenSim's rule): the first
+    piece that cuts the object; otherwise the wrapped piece with the least lengthening."""
+    if len(candidates) == 1:
+        i = candidates[0]
+        return {i: results[i].wrapped}
+    chosen: dict[int, Any] = {}
+    taken = casadi.DM(0)
+    for i in candidates:                                   # first "mandatory" wrap
+        pick = casadi.logic_and(results[i].intersects, casadi.logic_not(taken))
+        chosen[i] = pick
+        taken = casadi.logic_or(taken, pick)
+    # otherwise the wrapped piece with the smallest length change
+    big = 1e6
+    changes = {i: casadi.if_else(results[i].wrapped, results[i].length - results[i].straight, big)
+               for i in candidates}
+    for i in candidates:
+        best = results[i].wrapped
+        for j in candidates:
+            if j == i:
+                continue
+            better = changes[j] < changes[i] if j < i else changes[j] <= changes[i]
+            best = casadi.logic_and(best, casadi.logic_not(better))
+        chosen[i] = casadi.logic_or(chosen[i], casadi.logic_and(casadi.logic_not(taken), best))
+    return chosen
 
 
 # ---------------------------------------------------------------------- vitruvian skeleton
@@ -318,7 +388,7 @@ class ModelSkeleton:
     def segment_names(self) -> tuple[str, ...]:
         return self.model.segment_names
 
-    def poser(self, q: Any) -> "_ModelPoser":
+    def poser(self, q: Any) -> _ModelPoser:
         return _ModelPoser(self.model, q)
 
 
@@ -359,6 +429,16 @@ def coordinate_indices(skeleton: Any, names: Sequence[str] | None) -> np.ndarray
     return np.array(out, dtype=int)
 
 
-__all__ = ["PathPoint", "ConditionalPathPoint", "MovingPathPoint", "PathWrap", "Muscle",
-           "MusculoskeletalModel", "ModelSkeleton", "PathGeometry", "Skeleton", "as_skeleton",
-           "coordinate_indices"]
+__all__ = [
+    "ConditionalPathPoint",
+    "ModelSkeleton",
+    "MovingPathPoint",
+    "Muscle",
+    "MusculoskeletalModel",
+    "PathGeometry",
+    "PathPoint",
+    "PathWrap",
+    "Skeleton",
+    "as_skeleton",
+    "coordinate_indices",
+]

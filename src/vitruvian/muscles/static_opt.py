@@ -105,7 +105,6 @@ def _dual_solve(C: np.ndarray, tau: np.ndarray, D: np.ndarray, lam: np.ndarray, 
 
     ``D`` = diag(P W^-1 P) / 2 (the reserves' contribution, > 0). Returns λ, iterations, ok.
     """
-    n = tau.size
 
     def dual(lam_: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         s = 0.5 * (C.T @ lam_)
@@ -151,7 +150,7 @@ class StaticOptimization:
 
     >>> so = StaticOptimization(["flexor", "extensor"], ["elbow"])
     >>> result = so.solve(np.array([[[10.0, -5.0]]]), np.array([[2.0]]))
-    >>> [round(a, 3) for a in result.activations[0]]
+    >>> [round(float(a), 3) for a in result.activations[0]]
     [0.2, 0.0]
     """
 
@@ -174,7 +173,7 @@ class StaticOptimization:
             if unknown:
                 from vitruvian.errors import UnknownNameError
 
-                raise UnknownNameError("DOF", sorted(unknown)[0], self.dofs,
+                raise UnknownNameError("DOF", min(unknown), self.dofs,
                                        where="reserves")
 
     def _reserve_vector(self) -> tuple[np.ndarray, bool]:
@@ -311,5 +310,10 @@ def solve_static(coefficients: Mapping[str, Sequence[float]], torques: Mapping[s
         C, tau, allow_failure=allow_failure)
 
 
-__all__ = ["StaticOptimization", "StaticOptimizationResult", "Status", "Shortfall",
-           "solve_static"]
+__all__ = [
+    "Shortfall",
+    "StaticOptimization",
+    "StaticOptimizationResult",
+    "Status",
+    "solve_static",
+]

@@ -60,4 +60,4 @@ def static_torques(model: Any, q: Any, *, load_mass: float = 0.0, hands: tuple[s
     return tau
 
 
-__all__ = ["static_torques", "GRAVITY"]
+__all__ = ["GRAVITY", "static_torques"]

@@ -43,6 +43,7 @@ from vitruvian.muscles.wrapping import WrapCylinder, WrapSphere
 
 SIGMA_MAX = 600e3                       # [Pa], seed §9.1.2 (Berme et al. 1987)
 REFERENCE_STATURE = 1.755               # [m], the body the DEFAULT points were placed on
+REFERENCE_MASS = 84.6                   # [kg], its mass (ANSUR II 50th-percentile male)
 REFERENCE = {"upper_arm": 0.2840, "forearm": 0.2711, "hand": 0.0861}   # its segment lengths
 ARM26_HUMERUS = 0.2906                  # GH centre to elbow centre in arm26 [m]
 ARM26_FOREARM = 0.2356                  # elbow centre to the r_radius_styloid marker [m]
@@ -77,8 +78,8 @@ H = "H05-arm26"
 R = "H05-recalled"
 D = "DEFAULT"
 ELBOW_POST, ELBOW_ANT = "elbow_posterior", "elbow_anterior"
-HEAD_A, HEAD_L, HEAD_P, HEAD_S = ("humeral_head_anterior", "humeral_head_lateral",
-                                  "humeral_head_posterior", "humeral_head_superior")
+HEAD_A, HEAD_L, HEAD_S = ("humeral_head_anterior", "humeral_head_lateral",
+                          "humeral_head_superior")
 
 # DEFAULT via point where the biceps tendon turns round the radius (arm26 has no pronation DOF),
 # which makes the biceps a supinator.
@@ -104,7 +105,7 @@ _LINES: list[tuple] = [
      (HEAD_L,)),
     ("deltoid_posterior", "deltoid", 259.9, R,
      [_P("clavicle", "gh", (-0.05, 0.0, 0.025)), _P("upper_arm", "gh", (-0.008, -0.012, -0.13))],
-     (HEAD_P,)),
+     ()),
     ("supraspinatus", "supraspinatus", 487.8, R,
      [_P("clavicle", "gh", (-0.03, 0.08, 0.03)), _P("upper_arm", "gh", (0.005, -0.02, 0.02))],
      (HEAD_S,)),
@@ -206,12 +207,18 @@ _SEGMENTS = {"thorax": "upper_thorax", "trunk": "upper_trunk", "mid": "middle_tr
              "forearm": "{side}_forearm", "hand": "{side}_hand"}
 
 
-def upper_extremity(model, *, side: str = "right") -> MusculoskeletalModel:
+def upper_extremity(model, *, side: str = "right",
+                    scale_strength: bool = True) -> MusculoskeletalModel:
     """The upper-extremity muscle model of one arm of a vitruvian ``model``.
+
+    Attachment points scale with the segment lengths. With ``scale_strength`` the PCSAs (and so
+    F_max = 600 kPa × PCSA) scale with body mass to the power 2/3 (geometric similarity,
+    DEFAULT) from the 84.6 kg reference body the forces are taken for.
 
     Args:
         model: A full-body :class:`~vitruvian.Model` (105 DOFs).
         side: "right" or "left" (mirror image).
+        scale_strength: Scale PCSA with body mass (False keeps the published forces).
 
     Returns:
         A :class:`MusculoskeletalModel` on ``ModelSkeleton(model)`` whose lines are named
@@ -260,21 +267,33 @@ def upper_extremity(model, *, side: str = "right") -> MusculoskeletalModel:
     T_elbow[:3, :3] = np.column_stack([[1, 0, 0], [0, 0, -1], [0, 1, 0]])
     T_elbow[:3, 3] = elbow - gh
     T_head = np.eye(4)
+    T_head_ml = np.eye(4)
+    T_head_ml[:3, :3] = np.column_stack([[1, 0, 0], [0, 0, -1], [0, 1, 0]])   # z_wrap along y
     wraps = {
         ELBOW_POST: WrapCylinder(ELBOW_POST, f"{side}_upper_arm", T_elbow, 0.016 * s_h, "-x",
                                  0.05 * s_h),
         ELBOW_ANT: WrapCylinder(ELBOW_ANT, f"{side}_upper_arm", T_elbow, 0.016 * s_h, "+x",
                                 0.05 * s_h),
-        # DEFAULT: humeral-head spheres (radius ≈ 23 mm head + 4 mm cuff) on the upper arm, one
-        # per side a line must pass on.
+        # DEFAULT: humeral-head spheres (radius ≈ 23 mm head + 4 mm cuff) on the upper arm for
+        # the middle deltoid (laterally) and supraspinatus (superiorly), and a medio-lateral
+        # cylinder of the same radius through the head for the anterior deltoid (+x): a
+        # sphere's side constraint flips where the path's foot turns perpendicular to it, which
+        # the anterior deltoid reaches in flexion. The posterior deltoid has no wrap: on the
+        # -x cylinder its path turns parallel to the side in external rotation (-78°), where
+        # the constrained side is undefined.
         **{name: WrapSphere(name, f"{side}_upper_arm", T_head,
                             0.027 * upper / REFERENCE["upper_arm"], wrap_side)
-           for name, wrap_side in ((HEAD_A, "+x"), (HEAD_L, "-y" if side == "right" else "+y"),
-                                   (HEAD_P, "-x"), (HEAD_S, "+z"))},
+           for name, wrap_side in ((HEAD_L, "-y" if side == "right" else "+y"),
+                                   (HEAD_S, "+z"))},
+        **{name: WrapCylinder(name, f"{side}_upper_arm", T_head_ml,
+                              0.027 * upper / REFERENCE["upper_arm"], wrap_side, 0.06)
+           for name, wrap_side in ((HEAD_A, "+x"),)},
     }
+    strength = (model.total_mass / REFERENCE_MASS) ** (2.0 / 3.0) if scale_strength else 1.0
     muscles = []
     for entry in _LINES:
-        name, anatomical, fmax, source, points, wrap_names = entry[:6]
+        name, anatomical, fmax_reference, source, points, wrap_names = entry[:6]
+        fmax = fmax_reference * strength
         lengths = entry[6] if len(entry) > 6 else (0.0, 0.0)
         geometry_source = H if source == H else D
         muscles.append(Muscle(
@@ -288,4 +307,4 @@ def upper_extremity(model, *, side: str = "right") -> MusculoskeletalModel:
                                 wrap_objects=wraps, name=f"upper extremity ({side})")
 
 
-__all__ = ["upper_extremity", "SIGMA_MAX"]
+__all__ = ["SIGMA_MAX", "upper_extremity"]

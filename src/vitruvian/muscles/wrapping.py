@@ -83,6 +83,8 @@ class WrapResult:
         length: Total length P → S including the arc [m].
         arc: Length on the surface [m] (0 when not wrapped).
         t1, t2: Tangent points (equal to S when not wrapped), 3×1.
+        intersects: 1 when the straight piece itself cuts the surface (OpenSim's "mandatory"
+            wrap), used to choose which piece of a path a wrap object acts on.
     """
 
     wrapped: Any
@@ -90,6 +92,8 @@ class WrapResult:
     arc: Any
     t1: Any
     t2: Any
+    intersects: Any = 0
+    straight: Any = 0
 
 
 def _planar(delta: Any, tp: Any, ts: Any, R: float) -> tuple[Any, Any, Any, Any, Any]:
@@ -139,29 +143,36 @@ class WrapSphere:
     T_segment_wrap: np.ndarray
     radius: float
     side: Side = "all"
+    intersect_only: bool = False
 
     def __post_init__(self) -> None:
         _check(self, self.radius)
 
     def wrap(self, P: Any, S: Any) -> WrapResult:
-        """Wrap the piece P→S (3×1, wrap frame)."""
+        """Wrap the piece P→S (3×1, wrap frame). With ``intersect_only`` (set by the ``.osim``
+        reader, OpenSim's rule) a constrained sphere wraps only when the line cuts it, so the
+        length jumps where a line on the wrong side first touches it."""
         e = _side_vector(self.side)
         m, d = _in_plane_frame(P, S, e, planar=False)
         R = self.radius
         delta = casadi.dot(P, m)
         tp, ts = casadi.dot(P, d), casadi.dot(S, d)
         wrapped, (l1, l2), theta, g1, g2 = _planar(delta, tp, ts, R)
+        if self.intersect_only:
+            wrapped = casadi.logic_and(wrapped, casadi.fabs(delta) < R)
         T1 = R * (casadi.cos(g1) * m + casadi.sin(g1) * d)
         T2 = R * (casadi.cos(g2) * m + casadi.sin(g2) * d)
         arc = R * theta
-        return _result(wrapped, l1 + arc + l2, arc, T1, T2, P, S)
+        return _result(wrapped, l1 + arc + l2, arc, T1, T2, P, S, _cuts(delta, tp, ts, R))
 
 
 @dataclass(frozen=True)
 class WrapCylinder:
     """An infinite cylinder of ``radius`` [m] along the z axis of ``T_segment_wrap``.
 
-    ``length`` [m] is kept for drawing and for writing ``.osim`` files only.
+    ``length`` [m] is for drawing unless ``finite``: then, as in OpenSim, the path does not
+    wrap when both tangent points lie beyond the ends (which makes the length jump there; the
+    ``.osim`` reader sets it so that read models match OpenSim).
     """
 
     name: str
@@ -170,6 +181,7 @@ class WrapCylinder:
     radius: float
     side: Side = "all"
     length: float = 0.1
+    finite: bool = False
 
     def __post_init__(self) -> None:
         _check(self, self.radius)
@@ -195,7 +207,11 @@ class WrapCylinder:
         T1 = R * (casadi.cos(g1) * m + casadi.sin(g1) * d) + casadi.vertcat(0, 0, z1)
         T2 = R * (casadi.cos(g2) * m + casadi.sin(g2) * d) + casadi.vertcat(0, 0, z2)
         arc = casadi.sqrt(arc2 ** 2 + (z2 - z1) ** 2)
-        return _result(wrapped, total, arc, T1, T2, P, S)
+        if self.finite:
+            half = 0.5 * self.length
+            beyond = casadi.logic_and(casadi.fabs(z1) > half, casadi.fabs(z2) > half)
+            wrapped = casadi.logic_and(wrapped, casadi.logic_not(beyond))
+        return _result(wrapped, total, arc, T1, T2, P, S, _cuts(delta, tp, ts, R))
 
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
@@ -215,6 +231,7 @@ class WrapEllipsoid:
     T_segment_wrap: np.ndarray
     dimensions: tuple[float, float, float]
     side: Side = "all"
+    intersect_only: bool = False
 
     def __post_init__(self) -> None:
         for value in self.dimensions:
@@ -228,6 +245,8 @@ class WrapEllipsoid:
         delta = casadi.dot(Ps, m)
         tp, ts = casadi.dot(Ps, d), casadi.dot(Ss, d)
         wrapped, _, theta, g1, g2 = _planar(delta, tp, ts, 1.0)
+        if self.intersect_only:
+            wrapped = casadi.logic_and(wrapped, casadi.fabs(delta) < 1.0)
         T1 = k * (casadi.cos(g1) * m + casadi.sin(g1) * d)
         T2 = k * (casadi.cos(g2) * m + casadi.sin(g2) * d)
         theta_pos = casadi.fmax(theta, 0.0)
@@ -236,17 +255,25 @@ class WrapEllipsoid:
             u = g1 + 0.5 * (x + 1.0) * theta_pos
             tangent = k * (-casadi.sin(u) * m + casadi.cos(u) * d)
             arc = arc + 0.5 * w * theta_pos * norm(tangent)
-        return _result(wrapped, norm(T1 - P) + arc + norm(S - T2), arc, T1, T2, P, S)
+        return _result(wrapped, norm(T1 - P) + arc + norm(S - T2), arc, T1, T2, P, S,
+                       _cuts(delta, tp, ts, 1.0))
 
 
 WrapObject = WrapSphere | WrapCylinder | WrapEllipsoid
 
 
-def _result(wrapped: Any, length: Any, arc: Any, T1: Any, T2: Any, P: Any, S: Any) -> WrapResult:
+def _result(wrapped: Any, length: Any, arc: Any, T1: Any, T2: Any, P: Any, S: Any,
+            intersects: Any = 0) -> WrapResult:
     straight = norm(S - P)
     return WrapResult(wrapped=wrapped, length=casadi.if_else(wrapped, length, straight),
                       arc=casadi.if_else(wrapped, arc, 0.0),
-                      t1=casadi.if_else(wrapped, T1, S), t2=casadi.if_else(wrapped, T2, S))
+                      t1=casadi.if_else(wrapped, T1, S), t2=casadi.if_else(wrapped, T2, S),
+                      intersects=casadi.logic_and(wrapped, intersects), straight=straight)
+
+
+def _cuts(delta: Any, tp: Any, ts: Any, R: float) -> Any:
+    """The straight piece (delta, tp)→(delta, ts) passes inside the circle of radius R."""
+    return casadi.logic_and(casadi.fabs(delta) < R, casadi.logic_and(tp < 0, ts > 0))
 
 
 def _check(obj: Any, value: float) -> None:
@@ -265,5 +292,13 @@ def _check(obj: Any, value: float) -> None:
     object.__setattr__(obj, "T_segment_wrap", T)
 
 
-__all__ = ["WrapSphere", "WrapCylinder", "WrapEllipsoid", "WrapObject", "WrapResult", "Side",
-           "transform", "norm"]
+__all__ = [
+    "Side",
+    "WrapCylinder",
+    "WrapEllipsoid",
+    "WrapObject",
+    "WrapResult",
+    "WrapSphere",
+    "norm",
+    "transform",
+]

@@ -44,6 +44,9 @@ class SolverOptions:
         constraint_tolerance: Largest accepted constraint violation [m for reach].
         compile: Compile the derivative functions to C when a compiler exists.
         print_level: IPOPT print level (0 silent).
+        starts: Global search: also solve from ``starts − 1`` random postures within the limits
+            and keep the best optimum (the measures are not convex).
+        seed: Seed of those random starts.
         extra: Passed unchanged to IPOPT as ``ipopt.<key>``.
     """
 
@@ -53,7 +56,21 @@ class SolverOptions:
     constraint_tolerance: float = 1e-7
     compile: bool = True
     print_level: int = 0
+    starts: int = 1
+    seed: int = 0
     extra: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        from vitruvian.errors import ProblemError
+
+        if self.solver not in ("auto", "sqp", "ipopt"):
+            raise ProblemError(f"solver {self.solver!r} is not known; expected auto, sqp or "
+                               f"ipopt.")
+        if not isinstance(self.starts, int) or self.starts < 1:
+            raise ProblemError(f"starts must be a whole number ≥ 1; got {self.starts!r}.")
+        if self.max_iterations < 1 or self.tolerance <= 0 or self.constraint_tolerance <= 0:
+            raise ProblemError("max_iterations, tolerance and constraint_tolerance must be "
+                               "positive.")
 
 
 @dataclass(frozen=True)

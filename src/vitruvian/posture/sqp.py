@@ -42,19 +42,28 @@ class DenseSQP:
             raise RuntimeError("quadprog is not installed")
         x, p, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
         ng = int(g.numel())
+        lbg, ubg = np.asarray(lbg, float), np.asarray(ubg, float)
         lam = casadi.SX.sym("lam", ng)
-        lagrangian = f - casadi.dot(lam, g) if ng else f
+        # Curvature of the objective and of the equality constraints (reach, orientation);
+        # the many clearance inequalities enter through their gradients only, which keeps the
+        # Hessian small to evaluate and to compile (superlinear convergence is kept while they
+        # are inactive, the usual case).
+        equality = [i for i in range(ng) if lbg[i] == ubg[i]]
+        lagrangian = f
+        for i in equality:
+            lagrangian = lagrangian - lam[i] * g[i]
         hessian = casadi.hessian(lagrangian, x)[0]
         jac = casadi.jacobian(g, x) if ng else casadi.SX(0, x.numel())
         evaluate = casadi.Function(f"{name}_eval", [x, p, lam],
                                    [f, casadi.gradient(f, x), g, jac, hessian])
         merit = casadi.Function(f"{name}_fg", [x, p], [f, g])
-        level = "-O1" if x.numel() > 40 else "-O2"
+        size = evaluate.n_instructions()
+        level = "-O2" if size < 20_000 else ("-O1" if size < 80_000 else "-O0")
         self._eval = native_function(evaluate, enabled=compile, optimisation=level)
         self._fg = native_function(merit, enabled=compile, optimisation=level)
         self.compiled = self._eval.native
         self.n = int(x.numel())
-        self.lbg, self.ubg = np.asarray(lbg, float), np.asarray(ubg, float)
+        self.lbg, self.ubg = lbg, ubg
         self.eq = np.flatnonzero(self.lbg == self.ubg)
         self.lo = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.lbg))
         self.up = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.ubg))
@@ -90,7 +99,7 @@ class DenseSQP:
         return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
 
     def solve(self, x0: np.ndarray, p: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, *,
-              lam0: np.ndarray | None = None, max_iterations: int = 15,
+              lam0: np.ndarray | None = None, max_iterations: int = 12,
               step_tolerance: float = 1e-9, constraint_tolerance: float = 1e-9) -> SQPOutcome:
         x = np.clip(np.asarray(x0, dtype=float), lbx, ubx)
         ng = self.lbg.size

@@ -26,7 +26,7 @@ class Material:
     base_color: tuple[float, float, float] = (0.87, 0.72, 0.62)   # DEFAULT light skin tone
     roughness: float = 0.6
     specular: float = 0.12
-    texture_strength: float = 0.10
+    texture_strength: float = 0.06
 
 
 SKIN = Material()

@@ -24,7 +24,8 @@ def _skimage():
     return marching_cubes
 
 
-def polygonise(shape: BodyShape, voxel: float) -> tuple[np.ndarray, np.ndarray]:
+def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = True
+               ) -> tuple[np.ndarray, np.ndarray]:
     """Marching-cubes surface of ``shape`` at grid spacing ``voxel`` [m].
 
     Returns:
@@ -52,7 +53,7 @@ def polygonise(shape: BodyShape, voxel: float) -> tuple[np.ndarray, np.ndarray]:
     centres = b_lo_all + 0.5 * BLOCK * voxel
     f_centre = shape.evaluate(centres)
     for (bi, bj, bk), b_lo, f_c in zip(bidx, b_lo_all, f_centre):
-        if abs(f_c) > 1.3 * half_diag:
+        if skip_far and 1.5 * half_diag < abs(f_c) < 1.0:   # 1e3: no primitive at the centre
             continue
         b_hi = b_lo + BLOCK * voxel
         ids = np.nonzero(np.all(p_lo <= b_hi, axis=1) & np.all(p_hi >= b_lo, axis=1))[0]
@@ -79,6 +80,10 @@ def polygonise(shape: BodyShape, voxel: float) -> tuple[np.ndarray, np.ndarray]:
     keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
     faces = faces[keep]
     verts = lo + verts * voxel
+    if skip_far and not edge_topology(faces)[0]:
+        # The far-block test assumes a distance-like field; if it skipped a block that the
+        # surface crosses, mesh again without it (slower, always closed).
+        return polygonise(shape, voxel, skip_far=False)
     if signed_volume(verts, faces) < 0:
         faces = faces[:, ::-1].copy()
     return verts, faces

@@ -309,7 +309,13 @@ def body_shape(model: Model) -> BodyShape:
 
     # ---------------------------------------------------------------- torso loft
     st = np.array(TORSO_STATIONS[sex], float)
-    z = st[:, 0] * H
+    # The stations are drawn for a hip-joint height of 0.531 H; move the pelvic ones to this
+    # model's hip joints (de Leva's female thigh is shorter) and stretch up to the waist.
+    shift = z_hip / H - 0.531
+    zf = st[:, 0]
+    zf = np.where(zf <= 0.531, zf + shift,
+                  np.where(zf < 0.615, zf + shift * (0.615 - zf) / (0.615 - 0.531), zf))
+    z = zf * H
     b = st[:, 1] * H * np.where(np.abs(st[:, 0] - 0.531) < 1e-6, 1.0, g)
     a = st[:, 2] * H * g
     cx = x_b + st[:, 3] * H
@@ -317,9 +323,12 @@ def body_shape(model: Model) -> BodyShape:
     from scipy.interpolate import PchipInterpolator
 
     zz = np.linspace(z[0], z[-1], 160)
+    # The pelvis owns the skin up to the iliac crests (DEFAULT 40 % of the way from the hip
+    # joints to the omphalion), the lower trunk the rest of the abdomen.
+    z_crest = z_hip + 0.4 * (origin0["middle_trunk"][2] - z_hip)
     split = {
-        "pelvis": (-np.inf, z_hip),
-        "lower_trunk": (z_hip, origin0["middle_trunk"][2]),
+        "pelvis": (-np.inf, z_crest),
+        "lower_trunk": (z_crest, origin0["middle_trunk"][2]),
         "middle_trunk": (origin0["middle_trunk"][2], origin0["upper_trunk"][2]),
         "upper_trunk": (origin0["upper_trunk"][2], origin0["upper_thorax"][2] - 0.01 * H),
         "upper_thorax": (origin0["upper_thorax"][2] - 0.01 * H, np.inf),
@@ -460,7 +469,8 @@ def _leg(model, side, sy, H, g, radius, origin0, tip0, cone, ellipsoid):
     r_th = radius["thigh"] * 0.92            # DEFAULT: the thigh girth is taken at the crotch
     r_kn, r_calf, r_an = radius["knee"], radius["calf"], radius["ankle"]
     # Thigh: its soft-tissue axis lies medial to the femur at the top (DEFAULT).
-    top = np.array([Hj[0] - 0.004 * H, y - sy * 0.006 * H, Hj[2] - 0.045 * H])
+    # The lateral skin of the thigh stays inside D&C's hip width 0.191 H (DEFAULT 0.004 H inset).
+    top = np.array([Hj[0] - 0.004 * H, sy * (0.0955 * H - r_th - 0.004 * H), Hj[2] - 0.045 * H])
     cone(f"{side}_thigh", top, K + np.array([0, 0, 0.03 * H]), r_th, r_kn * 0.95, 0.03 * H)
     ellipsoid(f"{side}_thigh", np.array([Hj[0] + 0.012 * H, y, Hj[2] - 0.12 * H]),
               [r_th * 0.75, r_th * 0.8, 0.09 * H], 0.02 * H)             # quadriceps
@@ -472,13 +482,13 @@ def _leg(model, side, sy, H, g, radius, origin0, tip0, cone, ellipsoid):
     # Foot: heel, medial and lateral rays, dorsum; flat sole on z = 0.
     half_width = 0.5 * 0.055 * H                                         # D&C foot width
     r_heel = 0.020 * H
-    heel = np.array([r_heel, y, r_heel])
+    lift = 0.004 * H                     # the smooth union bulges below the primitives
+    heel = np.array([r_heel, y, r_heel + lift])
     cone(f"{side}_foot", A + np.array([-0.004 * H, 0, 0]), heel, r_an * 0.95, r_heel,
          0.012 * H)
     r_ray = 0.011 * H
     for off, r_end in ((+0.6, r_ray), (-0.6, r_ray * 0.9)):
-        end = np.array([T[0] - 0.004 * H, y + sy * off * (half_width - r_ray) * -1,
-                        r_end])
+        end = np.array([T[0] - 0.004 * H, y - sy * off * (half_width - r_ray), r_end + lift])
         cone(f"{side}_foot", heel + np.array([0.01 * H, 0, -r_heel + r_ray]), end,
              r_ray, r_end, 0.015 * H)
     cone(f"{side}_foot", A + np.array([0.01 * H, 0, -0.004 * H]),
@@ -486,6 +496,6 @@ def _leg(model, side, sy, H, g, radius, origin0, tip0, cone, ellipsoid):
     # Toes: one flattened lump (mannequin style) reaching the toe-tip landmark.
     r_toe = 0.009 * H
     for off in (-0.45, 0.0, 0.45):
-        cone(f"{side}_toes", np.array([T[0], y + off * half_width * 0.9, r_toe * 1.1]),
+        cone(f"{side}_toes", np.array([T[0], y + off * half_width * 0.9, r_toe * 1.1 + lift]),
              np.array([toe_tip[0] - r_toe * 1.1, y + off * half_width * 0.75 - sy * 0.003 * H,
-                       r_toe * 0.9]), r_toe * 1.1, r_toe * 0.9, 0.01 * H)
+                       r_toe * 0.9 + lift]), r_toe * 1.1, r_toe * 0.9, 0.01 * H)

@@ -57,6 +57,29 @@ def point_segment_distances(points: np.ndarray, starts: np.ndarray,
     return np.linalg.norm(points[:, None, :] - closest, axis=2)
 
 
+def tree_neighbourhood(model: Model, bones: np.ndarray, depth: int = 3) -> np.ndarray:
+    """Mask (len(bones), len(bones)): bone j may influence vertices owned by bone i when j is
+    i itself or an ancestor or descendant of i at most ``depth`` generations away."""
+    names = list(model.segment_names)
+    parent = {s.name: s.parent_segment for s in model.segments}
+
+    def ancestors(name):
+        out, cur = [], parent[name]
+        while cur is not None and len(out) < depth:
+            out.append(cur)
+            cur = parent[cur]
+        return out
+
+    chosen = [names[b] for b in bones]
+    up = {a: set(ancestors(a)) for a in chosen}
+    mask = np.eye(len(bones), dtype=bool)
+    for i, a in enumerate(chosen):
+        for j, b in enumerate(chosen):
+            if b in up[a] or a in up[b]:
+                mask[i, j] = True
+    return mask
+
+
 def cotangent_laplacian(vertices: np.ndarray, faces: np.ndarray):
     """Cotangent stiffness K (positive semi-definite) and lumped vertex areas M [m^2]."""
     n = len(vertices)
@@ -81,7 +104,8 @@ def cotangent_laplacian(vertices: np.ndarray, faces: np.ndarray):
 
 
 def bone_heat_weights(vertices: np.ndarray, faces: np.ndarray, model: Model,
-                      shape: BodyShape, *, heat: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+                      shape: BodyShape, *, heat: float = 1.0,
+                      min_weight: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
     """Skin weights for ``vertices`` at the bind posture of ``shape``.
 
     Args:
@@ -89,6 +113,7 @@ def bone_heat_weights(vertices: np.ndarray, faces: np.ndarray, model: Model,
         model: The model (its segments are the bones, in ``model.segments`` order).
         shape: The body shape the mesh came from (nearest-bone attribution, bind poses).
         heat: Baran & Popović's constant c (dimensionless).
+        min_weight: Influences below this fraction of the vertex's largest are dropped.
 
     Returns:
         (joints, weights): shape (n, 4) segment indices and (n, 4) weights, non-negative,
@@ -111,9 +136,13 @@ def bone_heat_weights(vertices: np.ndarray, faces: np.ndarray, model: Model,
     P[np.arange(n), np.searchsorted(owners, nearest)] = 1.0
     W = lu.solve(M[:, None] * Hdiag[:, None] * P)
     W = np.clip(W, 0.0, None)
+    # Locality: a vertex is influenced only by its own bone's kin in the skeleton tree
+    # (parent, grandparent, children, grandchildren), so that heat leaking from a raised arm
+    # cannot drag the chest, nor one thigh the other.
+    W *= tree_neighbourhood(model, owners)[np.searchsorted(owners, nearest)]
     top = np.argsort(-W, axis=1)[:, :MAX_INFLUENCES]
     w = np.take_along_axis(W, top, axis=1)
-    w[w < 1e-4] = 0.0
+    w[w < min_weight * w[:, :1]] = 0.0
     total = w.sum(axis=1, keepdims=True)
     # A vertex with no heat at all (should not happen) follows its nearest bone rigidly.
     empty = total[:, 0] <= 0

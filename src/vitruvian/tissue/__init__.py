@@ -24,6 +24,7 @@ Example::
 from __future__ import annotations
 
 from vitruvian.tissue.assembly import Discretisation, PointSet, point_set
+from vitruvian.tissue.boundary import FaceMotion
 from vitruvian.tissue.case import CaseOutcome, StressCase, load_case, parse_case, run_case
 from vitruvian.tissue.geometry import (
     Muscle,
@@ -44,13 +45,8 @@ from vitruvian.tissue.material import (
 )
 from vitruvian.tissue.nurbs import NurbsSolid, NurbsSurface, loft
 from vitruvian.tissue.output import plot_section, sample, summary, write_vtu
-from vitruvian.tissue.solve import (
-    DynamicResult,
-    FaceMotion,
-    NewtonOptions,
-    StressProblem,
-    StressResult,
-)
+from vitruvian.tissue.results import DynamicResult, StressResult
+from vitruvian.tissue.solve import NewtonOptions, StressProblem
 from vitruvian.tissue.stress import StressField, stress_field, von_mises
 from vitruvian.tissue.verify import (
     CylinderCheck,

@@ -19,12 +19,13 @@ Degrees of freedom: control point ``c`` has DOFs ``3 c + (0, 1, 2)`` (x, y, z di
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from vitruvian.errors import ModelError
+from vitruvian.errors import ModelError, ProblemError
 from vitruvian.tissue import basis
 from vitruvian.tissue.geometry import Muscle
 from vitruvian.tissue.material import (
@@ -37,6 +38,7 @@ from vitruvian.tissue.material import (
 )
 
 Array = NDArray[np.float64]
+Volumetric = Literal["pointwise", "mean_dilatation", "linear_pressure"]
 _CHUNK = 96  # elements per batch in the tangent (bounds memory)
 
 
@@ -114,11 +116,26 @@ class Discretisation:
         muscle: The (refined) muscle solid.
         material: Constitutive constants.
         n_gauss: Gauss points per direction per element; default ``degree + 1``.
+        volumetric: How the volumetric energy κ/2 (J − 1)² is integrated.
+            ``"pointwise"`` (default): U(J) at every Gauss point (standard Galerkin; optimal
+            rates; J stays near 1 everywhere, but very large κ/μ locks and makes the pressure
+            oscillate). ``"linear_pressure"``: J is first L2-projected per element onto linear
+            polynomials (a discontinuous linear pressure, as in Q2/P1 mixed elements), which
+            removes locking but constrains volume only weakly: with a very soft matrix under
+            active stress, pointwise J can drift far from 1. ``"mean_dilatation"``: the same
+            with constants (one pressure per element).
     """
 
-    def __init__(self, muscle: Muscle, material: MuscleMaterial, *, n_gauss: int | None = None) -> None:
+    def __init__(self, muscle: Muscle, material: MuscleMaterial, *, n_gauss: int | None = None,
+                 volumetric: Volumetric = "pointwise") -> None:
+        if volumetric not in ("pointwise", "mean_dilatation", "linear_pressure"):
+            raise ProblemError(
+                "volumetric must be 'linear_pressure', 'mean_dilatation' or 'pointwise'; "
+                f"got {volumetric!r}."
+            )
         self.muscle = muscle
         self.material = material
+        self.volumetric = volumetric
         solid = muscle.solid
         self.n_control_points = solid.n_control_points
         self.n_dofs = 3 * self.n_control_points
@@ -135,7 +152,7 @@ class Discretisation:
         self.n_gauss = int(np.prod(nq))
 
         def grid(a: Array, axis: int) -> Array:
-            return np.broadcast_to(_expand(a, axis), (*ne, *nq)).transpose(0, 1, 2, 3, 4, 5)
+            return np.broadcast_to(_expand(a, axis), (*ne, *nq))
 
         U = grid(pu, 0).reshape(self.n_elements * self.n_gauss)
         V = grid(pv, 1).reshape(-1)
@@ -155,7 +172,15 @@ class Discretisation:
         self.connectivity = points.index.reshape(*shape_e, n_local)[:, 0, :]
         dofs = 3 * self.connectivity[:, :, None] + np.arange(3)
         self.element_dofs = dofs.reshape(self.n_elements, 3 * n_local)
-        params = self.parameters(0.0)
+        self.element_volume = self.W.sum(axis=1)
+        X = points.X.reshape(*shape_e, 3)
+        self.element_centre = np.einsum("eq,eqi->ei", self.W, X) / self.element_volume[:, None]
+        self.element_size = np.cbrt(self.element_volume)
+        self.phi = self.pressure_basis(X, np.arange(self.n_elements)[:, None])  # (e, q, k)
+        M = np.einsum("eq,eqk,eql->ekl", self.W, self.phi, self.phi)
+        self.Minv = np.linalg.inv(M)
+        params = self.material.parameters(0.0, self.points.tendon.astype(float))
+        self.element_bulk = params[1].reshape(self.n_elements, self.n_gauss)[:, 0]
         # largest modulus present (μ, κ, σ_max, tendon fibre modulus in tendon points) [Pa]
         self.stiffness_scale = float(max(params[0].max(), params[1].max(), params[2].max(),
                                          (params[8] * params[9]).max()))
@@ -198,8 +223,48 @@ class Discretisation:
         return F
 
     def parameters(self, activation: float) -> Array:
-        """Material parameter columns at all Gauss points for one activation level."""
-        return self.material.parameters(activation, self.points.tendon.astype(float))
+        """Material parameter columns at all Gauss points for one activation level.
+
+        Unless the volumetric energy is pointwise the bulk modulus column is zero: the
+        projected volumetric energy is added by :meth:`assemble` instead.
+        """
+        params = self.material.parameters(activation, self.points.tendon.astype(float))
+        if self.volumetric != "pointwise":
+            params[1] = 0.0
+        return params
+
+    def element_of(self, parametric: Array) -> NDArray[np.int64]:
+        """Index of the element holding each parametric point (n, 3)."""
+        index = []
+        for d, breaks in enumerate(self.muscle.solid.breaks):
+            i = np.searchsorted(breaks, parametric[:, d], side="right") - 1
+            index.append(np.clip(i, 0, len(breaks) - 2))
+        _, nv, nw = self.muscle.solid.n_elements
+        return (index[0] * nv + index[1]) * nw + index[2]
+
+    def pressure_basis(self, X: Array, element: NDArray[np.int64]) -> Array:
+        """Per-element pressure polynomials at reference points X (..., 3): [1] or [1, ΔX/h]."""
+        ones = np.ones(X.shape[:-1] + (1,))
+        if self.volumetric != "linear_pressure":
+            return ones
+        local = (X - self.element_centre[element]) / self.element_size[element][..., None]
+        return np.concatenate([ones, local], axis=-1)
+
+    def pressure_coefficients(self, displacement: Array) -> Array:
+        """Coefficients of the projected volume ratio ΠJ per element, shape (e, k)."""
+        J = np.linalg.det(self.deformation_gradient(displacement))
+        b = np.einsum("eq,eqk->ek", self.W * J, self.phi)
+        return np.einsum("ekl,el->ek", self.Minv, b)
+
+    def pressure_at(self, displacement: Array, parametric: Array, X: Array) -> Array | None:
+        """Pressure κ (ΠJ − 1) [Pa] at points (parametric (n, 3), reference X (n, 3)); None if
+        the volumetric energy is pointwise."""
+        if self.volumetric == "pointwise":
+            return None
+        element = self.element_of(parametric)
+        coefficients = self.pressure_coefficients(displacement)[element]
+        PiJ = np.einsum("nk,nk->n", self.pressure_basis(X, element), coefficients)
+        return self.element_bulk[element] * (PiJ - 1.0)
 
     # ------------------------------------------------------------------ assembly
 
@@ -233,17 +298,41 @@ class Discretisation:
         P = np.einsum("niI,nIJ->niJ", flatF, S).reshape(self.n_elements, self.n_gauss, 3, 3)
         Pw = P * self.W[:, :, None, None]
         f_e = np.einsum("eqiJ,eqaJ->eai", Pw, self.G)
-        f = np.bincount(self.element_dofs.ravel(), weights=f_e.ravel(), minlength=self.n_dofs)
+        f: Array = np.bincount(self.element_dofs.ravel(), weights=f_e.ravel(),
+                               minlength=self.n_dofs).astype(float)
         energy = float(np.dot(energy_density, self.weight))
+        if self.volumetric != "pointwise":
+            # U = ∫ κ/2 (ΠJ − 1)² dV with ΠJ the per-element L2 projection of J; then the
+            # pressure is p = κ (ΠJ − 1), f = ∫ p ∂J/∂u dV, K = ∫ p ∂²J/∂u² + κ Bᵀ M⁻¹ B.
+            J = detF.reshape(self.n_elements, self.n_gauss)
+            Finv = np.linalg.inv(flatF).reshape(self.n_elements, self.n_gauss, 3, 3)
+            g = np.einsum("eqaJ,eqJi->eqai", self.G, Finv)  # spatial gradients dR/dx
+            wJ = self.W * J
+            coefficients = np.einsum("ekl,el->ek", self.Minv, np.einsum("eq,eqk->ek", wJ, self.phi))
+            PiJ = np.einsum("eqk,ek->eq", self.phi, coefficients)
+            pressure = self.element_bulk[:, None] * (PiJ - 1.0)
+            energy += float(np.sum(0.5 * self.element_bulk[:, None] * self.W * (PiJ - 1.0) ** 2))
+            f += np.bincount(self.element_dofs.ravel(),
+                             weights=np.einsum("eq,eqai->eai", wJ * pressure, g).ravel(),
+                             minlength=self.n_dofs)
         if not tangent:
             return energy, f, None, min_det
         D = tangent_to_tensor(D_v)
         blocks = []
         Sg = S.reshape(self.n_elements, self.n_gauss, 3, 3)
         Dg = D.reshape(self.n_elements, self.n_gauss, 3, 3, 3, 3)
+        n3 = 3 * self.n_local
         for start in range(0, self.n_elements, _CHUNK):
             sl = slice(start, start + _CHUNK)
-            blocks.append(_element_tangents(self.G[sl], self.W[sl], F[sl], Sg[sl], Dg[sl]))
+            K_e = _element_tangents(self.G[sl], self.W[sl], F[sl], Sg[sl], Dg[sl])
+            if self.volumetric != "pointwise":
+                B = np.einsum("eq,eqk,eqai->ekai", wJ[sl], self.phi[sl], g[sl]).reshape(
+                    -1, self.phi.shape[2], n3)
+                K_e += self.element_bulk[sl, None, None] * np.einsum("eka,ekl,elb->eab", B, self.Minv[sl], B)
+                gw = g[sl] * (wJ[sl] * pressure[sl])[:, :, None, None]  # (e, q, a, i)
+                K_e += np.einsum("eqai,eqbk->eaibk", gw, g[sl]).reshape(-1, n3, n3)
+                K_e -= np.einsum("eqbi,eqak->eaibk", gw, g[sl]).reshape(-1, n3, n3)
+            blocks.append(K_e)
         return energy, f, self._sparse(blocks), min_det
 
     def mass_matrix(self) -> sp.csr_matrix:

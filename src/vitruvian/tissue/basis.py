@@ -182,7 +182,7 @@ def transfer_matrix(old_knots: Array, old_degree: int, new_knots: Array, new_deg
     x = greville(new_knots, new_degree)
     A_new = collocation_matrix(new_knots, new_degree, x)
     A_old = collocation_matrix(old_knots, old_degree, x)
-    T = np.linalg.solve(A_new, A_old)
+    T = np.asarray(np.linalg.solve(A_new, A_old), dtype=np.float64)
     T[np.abs(T) < 1e-14] = 0.0
     return T
 

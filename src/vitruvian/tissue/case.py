@@ -26,10 +26,16 @@ from typing import Annotated, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from vitruvian.errors import InputError
+from vitruvian.errors import InputError, NotConverged
 from vitruvian.tissue.geometry import Muscle, fusiform_muscle, strap_muscle
 from vitruvian.tissue.material import MuscleMaterial
-from vitruvian.tissue.solve import DynamicResult, FaceMotion, NewtonOptions, StressProblem, StressResult
+from vitruvian.tissue.solve import (
+    DynamicResult,
+    FaceMotion,
+    NewtonOptions,
+    StressProblem,
+    StressResult,
+)
 
 Positive = Annotated[float, Field(gt=0)]
 Vector3 = tuple[float, float, float]
@@ -46,12 +52,12 @@ class MuscleSpec(_Strict):
     length: Positive
     belly_radius: Positive | None = None
     tendon_radius: Positive | None = None
-    tendon_length: float = Field(0.0, ge=0)
+    tendon_length: float = Field(default=0.0, ge=0)
     width: Positive | None = None
     thickness: Positive | None = None
 
     @model_validator(mode="after")
-    def _needs(self) -> "MuscleSpec":
+    def _needs(self) -> MuscleSpec:
         if self.shape == "fusiform":
             missing = [n for n in ("belly_radius", "tendon_radius") if getattr(self, n) is None]
             missing += ["tendon_length"] if self.tendon_length <= 0 else []
@@ -72,9 +78,10 @@ class MuscleSpec(_Strict):
 
 
 class MeshSpec(_Strict):
-    """NURBS degree and elements (u, v across the muscle, w along it)."""
+    """NURBS degree, elements (u, v across the muscle, w along it) and volumetric treatment."""
 
-    degree: int = Field(2, ge=1, le=4)
+    degree: int = Field(default=2, ge=1, le=4)
+    volumetric: Literal["pointwise", "linear_pressure", "mean_dilatation"] = "pointwise"
     elements: tuple[Annotated[int, Field(ge=1, le=64)], Annotated[int, Field(ge=1, le=64)],
                     Annotated[int, Field(ge=1, le=200)]] = (2, 2, 15)
 
@@ -93,6 +100,7 @@ class MaterialSpec(_Strict):
     tendon_shear_modulus: float | None = None
     tendon_bulk_modulus: float | None = None
     density: float | None = None
+    passive_below_optimal: Literal["zero", "exponential"] | None = None
 
     def build(self) -> MuscleMaterial:
         """Validated material (raises ModelError for non-positive moduli)."""
@@ -120,12 +128,12 @@ class AnalysisSpec(_Strict):
     """Quasi-static load stepping, or Newmark dynamics (β = 1/4, γ = 1/2)."""
 
     type: Literal["quasi_static", "dynamic"] = "quasi_static"
-    steps: int = Field(10, ge=1, le=10_000)
+    steps: int = Field(default=10, ge=1, le=10_000)
     time_step: Positive = 0.01
     duration: Positive = 0.2
     ramp_time: Positive | None = None
-    tolerance: float = Field(1e-8, gt=0, lt=1)
-    max_iterations: int = Field(25, ge=1)
+    tolerance: float = Field(default=1e-8, gt=0, lt=1)
+    max_iterations: int = Field(default=25, ge=1)
 
 
 class OutputSpec(_Strict):
@@ -133,7 +141,7 @@ class OutputSpec(_Strict):
 
     vtu: bool = True
     png: bool = True
-    samples_per_element: int = Field(2, ge=1, le=8)
+    samples_per_element: int = Field(default=2, ge=1, le=8)
 
 
 class StressCase(_Strict):
@@ -143,7 +151,7 @@ class StressCase(_Strict):
     muscle: MuscleSpec
     mesh: MeshSpec = MeshSpec()
     material: MaterialSpec = MaterialSpec()
-    activation: float = Field(0.0, ge=0.0, le=1.0)
+    activation: float = Field(default=0.0, ge=0.0, le=1.0)
     origin: EndSpec = EndSpec()
     insertion: EndSpec = EndSpec()
     analysis: AnalysisSpec = AnalysisSpec()
@@ -153,7 +161,8 @@ class StressCase(_Strict):
         """Build the refined muscle and the stress problem."""
         muscle = self.muscle.build(self.name).refine(degree=self.mesh.degree, elements=self.mesh.elements)
         supports = [m for m in (self.origin.motion("w0"), self.insertion.motion("w1")) if m is not None]
-        return StressProblem(muscle, self.material.build(), supports, activation=self.activation)
+        return StressProblem(muscle, self.material.build(), supports, activation=self.activation,
+                             volumetric=self.mesh.volumetric)
 
 
 def _format_errors(err: ValidationError, source: str) -> str:
@@ -220,30 +229,46 @@ def run_case(case: StressCase, out_dir: str | Path, *,
         progress: ``progress(fraction, message)`` during the solve.
 
     Raises:
-        NotConverged: if Newton fails (nothing but the summary of the failure is written).
+        NotConverged: if Newton fails; the last converged state is still written (its summary
+            has ``"converged": false`` and the ``load_factor`` reached) before re-raising.
     """
-    from vitruvian.tissue import output
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     problem = case.problem()
     options = NewtonOptions(tolerance=case.analysis.tolerance, max_iterations=case.analysis.max_iterations)
     dynamics = None
-    if case.analysis.type == "quasi_static":
-        result = problem.solve_static(steps=case.analysis.steps, options=options, progress=progress)
-    else:
-        ramp = case.analysis.ramp_time or 0.5 * case.analysis.duration
-        dynamics = problem.solve_dynamic(time_step=case.analysis.time_step, duration=case.analysis.duration,
-                                         load=lambda t: min(1.0, t / ramp), options=options, progress=progress)
-        result = dynamics.final
+    try:
+        if case.analysis.type == "quasi_static":
+            result = problem.solve_static(steps=case.analysis.steps, options=options, progress=progress)
+        else:
+            ramp = case.analysis.ramp_time or 0.5 * case.analysis.duration
+            dynamics = problem.solve_dynamic(time_step=case.analysis.time_step,
+                                             duration=case.analysis.duration,
+                                             load=lambda t: min(1.0, t / ramp), options=options,
+                                             progress=progress)
+            result = dynamics.final
+    except NotConverged as err:
+        if isinstance(err.result, StressResult):
+            _write(case, problem, err.result, out, converged=False)
+        raise
+    files, summary = _write(case, problem, result, out, converged=True)
+    return CaseOutcome(case, problem, result, dynamics, files, summary)
+
+
+def _write(case: StressCase, problem: StressProblem, result: StressResult, out: Path, *,
+           converged: bool) -> tuple[dict[str, Path], dict[str, float | int]]:
+    from vitruvian.tissue import output
+
     files: dict[str, Path] = {}
     if case.output.vtu:
         files["vtu"] = output.write_vtu(out / f"{case.name}.vtu", problem, result,
                                         per_element=case.output.samples_per_element)
     if case.output.png:
-        files["png"] = output.plot_section(out / f"{case.name}_section.png", problem, result, title=case.name)
+        files["png"] = output.plot_section(out / f"{case.name}_section.png", problem, result,
+                                           title=case.name + ("" if converged else " (NOT CONVERGED)"))
     summary = output.summary(problem, result)
     summary["case"] = case.name  # type: ignore[assignment]
+    summary["converged"] = converged
     files["summary"] = out / f"{case.name}_summary.json"
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    return CaseOutcome(case, problem, result, dynamics, files, summary)
+    return files, summary

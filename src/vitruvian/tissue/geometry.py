@@ -95,7 +95,7 @@ class Muscle:
             out |= (w >= lo) & (w <= hi)
         return out
 
-    def refine(self, *, degree: int = 2, elements: Sequence[int] = (2, 2, 12)) -> "Muscle":
+    def refine(self, *, degree: int = 2, elements: Sequence[int] = (2, 2, 12)) -> Muscle:
         """Refine the solid to at least ``degree`` and about ``elements`` spans per direction.
 
         Existing spans are split evenly, so tendon/belly boundaries stay on element edges.

@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Literal
 
 import casadi
 import numpy as np
@@ -33,7 +34,7 @@ from vitruvian.errors import ModelError
 
 Array = NDArray[np.float64]
 VOIGT: tuple[tuple[int, int], ...] = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2))
-N_PARAMETERS = 10
+N_PARAMETERS = 11
 
 
 def _positive(name: str, value: float, unit: str, *, allow_zero: bool = False) -> None:
@@ -60,6 +61,12 @@ class MuscleMaterial:
         tendon_bulk_modulus: Volumetric penalty in tendon [Pa]; None = bulk_modulus. Keep it
             well above the tendon stress or the decoupled law lets tendon volume grow.
         density: Reference mass density ρ_0 [kg/m³] (used by dynamics).
+        passive_below_optimal: ``"exponential"`` (default, as in FEBio: the exponential
+            continues below λ_ofl, a small compressive stress, and the curve has no kink at
+            λ_ofl) or ``"zero"`` (no passive stress below λ_ofl, the form of the reference
+            fibre-stress table). The kink of ``"zero"`` at the rest stretch, where every fibre
+            starts, stalls Newton: the biceps example needs ~4x more iterations with it and
+            fails on fine meshes.
     """
 
     shear_modulus: float = 1.0e3
@@ -73,6 +80,7 @@ class MuscleMaterial:
     tendon_shear_modulus: float | None = None
     tendon_bulk_modulus: float | None = None
     density: float = 1060.0
+    passive_below_optimal: Literal["zero", "exponential"] = "exponential"
 
     def __post_init__(self) -> None:
         _positive("shear_modulus", self.shear_modulus, "[Pa]")
@@ -87,6 +95,11 @@ class MuscleMaterial:
             _positive("tendon_shear_modulus", self.tendon_shear_modulus, "[Pa]")
         if self.tendon_bulk_modulus is not None:
             _positive("tendon_bulk_modulus", self.tendon_bulk_modulus, "[Pa]")
+        if self.passive_below_optimal not in ("zero", "exponential"):
+            raise ModelError(
+                f"material: passive_below_optimal must be 'zero' or 'exponential'; got "
+                f"{self.passive_below_optimal!r}."
+            )
         if not self.linear_stretch > self.optimal_fibre_stretch:
             raise ModelError(
                 f"material: linear_stretch λ* = {self.linear_stretch!r} must exceed "
@@ -94,7 +107,7 @@ class MuscleMaterial:
             )
 
     @classmethod
-    def neo_hookean(cls, shear_modulus: float, bulk_modulus: float, *, density: float = 1060.0) -> "MuscleMaterial":
+    def neo_hookean(cls, shear_modulus: float, bulk_modulus: float, *, density: float = 1060.0) -> MuscleMaterial:
         """The isotropic ground matrix alone (no fibres): the verification material.
 
         Args:
@@ -132,6 +145,7 @@ class MuscleMaterial:
             activation,
             tendon,
             np.full_like(mu, self.tendon_modulus),
+            np.full_like(mu, 1.0 if self.passive_below_optimal == "exponential" else 0.0),
         ]
         return np.vstack(rows)
 
@@ -166,13 +180,15 @@ def active_force_length(rho: ArrayLike) -> Array:
 
 
 def passive_force_length(rho: ArrayLike, material: MuscleMaterial = MuscleMaterial()) -> Array:
-    """Blemker et al. (2005) passive fibre curve f_pas(ρ) [-]; zero at and below ρ = 1."""
+    """Blemker et al. (2005) passive fibre curve f_pas(ρ) [-]; below ρ = 1 see
+    ``MuscleMaterial.passive_below_optimal``."""
     r = np.asarray(rho, dtype=float)
     P1, P2 = material.passive_scale, material.passive_exponent
     rs = material.linear_stretch / material.optimal_fibre_stretch
     P3 = P1 * P2 * math.exp(P2 * (rs - 1))
     P4 = P1 * (math.exp(P2 * (rs - 1)) - 1) - P3 * rs
-    return np.select([r <= 1, r < rs], [0.0, P1 * (np.exp(P2 * (np.minimum(r, rs) - 1)) - 1)], P3 * r + P4)
+    below = 0.0 if material.passive_below_optimal == "zero" else P1 * (np.exp(P2 * (np.minimum(r, 1) - 1)) - 1)
+    return np.select([r <= 1, r < rs], [below, P1 * (np.exp(P2 * (np.minimum(r, rs) - 1)) - 1)], P3 * r + P4)
 
 
 def fibre_stress(stretch: ArrayLike, activation: float, material: MuscleMaterial = MuscleMaterial()) -> Array:
@@ -213,8 +229,10 @@ def _active_integral(r: casadi.SX) -> casadi.SX:
     )
 
 
-def _passive_integral(r: casadi.SX, P1: casadi.SX, P2: casadi.SX, rs: casadi.SX) -> casadi.SX:
-    """∫_1^ρ f_pas (zero below ρ = 1; exponential to ρ*; linear after)."""
+def _passive_integral(r: casadi.SX, P1: casadi.SX, P2: casadi.SX, rs: casadi.SX,
+                      below: casadi.SX) -> casadi.SX:
+    """∫_1^ρ f_pas (below ρ = 1: zero, or the exponential when ``below`` = 1; exponential to
+    ρ*; linear after)."""
     e_s = casadi.exp(P2 * (rs - 1))
     P3 = P1 * P2 * e_s
     P4 = P1 * (e_s - 1) - P3 * rs
@@ -223,7 +241,7 @@ def _passive_integral(r: casadi.SX, P1: casadi.SX, P2: casadi.SX, rs: casadi.SX)
         return P1 * (casadi.exp(P2 * (x - 1)) / P2 - x) - P1 * (1 / P2 - 1)
 
     return casadi.if_else(
-        r <= 1, 0.0,
+        r <= 1, below * expo(r),
         casadi.if_else(r < rs, expo(r), expo(rs) + 0.5 * P3 * (r**2 - rs**2) + P4 * (r - rs)),
     )
 
@@ -233,7 +251,7 @@ def _law() -> tuple[casadi.Function, casadi.Function]:
     eps = casadi.SX.sym("eps", 6)
     a0 = casadi.SX.sym("a0", 3)
     par = casadi.SX.sym("par", N_PARAMETERS)
-    mu, kappa, smax, lofl, P1, P2, lstar, alpha, tendon, E_t = (par[i] for i in range(N_PARAMETERS))
+    mu, kappa, smax, lofl, P1, P2, lstar, alpha, tendon, E_t, below = (par[i] for i in range(N_PARAMETERS))
     C = casadi.SX(3, 3)
     for index, (i, j) in enumerate(VOIGT):
         value = 1 + 2 * eps[index] if i == j else eps[index]
@@ -245,7 +263,7 @@ def _law() -> tuple[casadi.Function, casadi.Function]:
     I4 = Jm23 * casadi.dot(a0, casadi.mtimes(C, a0))
     lam = casadi.sqrt(I4)
     rho = lam / lofl
-    muscle = smax * (_passive_integral(rho, P1, P2, lstar / lofl) + alpha * _active_integral(rho))
+    muscle = smax * (_passive_integral(rho, P1, P2, lstar / lofl, below) + alpha * _active_integral(rho))
     # Linear in tension and compression: a tension-only kink at λ = 1 stalls Newton.
     tendon_energy = 0.5 * E_t * (lam - 1) ** 2
     W = 0.5 * mu * (I1 - 3) + 0.5 * kappa * (J - 1) ** 2

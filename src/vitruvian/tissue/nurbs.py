@@ -171,7 +171,7 @@ class NurbsSolid:
             spans.append(s)
             values.append(N)
             derivs.append(dN)
-        n_u, n_v, n_w = self.shape
+        _, n_v, n_w = self.shape
         iu = spans[0][:, None] - p + np.arange(p + 1)
         iv = spans[1][:, None] - q + np.arange(q + 1)
         iw = spans[2][:, None] - r + np.arange(r + 1)
@@ -218,7 +218,7 @@ class NurbsSolid:
         axis = "uvw".index(face[0])
         return np.take(grid, 0 if face[1] == "0" else -1, axis=axis).ravel()
 
-    def refine(self, *, elevate: Sequence[int] | int = 0, subdivide: Sequence[int] | int = 1) -> "NurbsSolid":
+    def refine(self, *, elevate: Sequence[int] | int = 0, subdivide: Sequence[int] | int = 1) -> NurbsSolid:
         """Exact refinement: same geometry and weights field, richer basis.
 
         Degree elevation (p-refinement) comes first, then each knot span is split
@@ -260,7 +260,7 @@ class NurbsSolid:
             weights=weights,
         )
 
-    def with_control_points(self, control_points: ArrayLike) -> "NurbsSolid":
+    def with_control_points(self, control_points: ArrayLike) -> NurbsSolid:
         """A copy with new control points (e.g. the deformed configuration ``P + d``)."""
         return NurbsSolid(self.knots, self.degrees, np.asarray(control_points), self.weights)
 

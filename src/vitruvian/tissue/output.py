@@ -6,6 +6,7 @@ VTK library is needed. matplotlib is optional and only imported inside :func:`pl
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from xml.sax.saxutils import escape
@@ -27,7 +28,7 @@ def _axis_samples(breaks: Array, per_element: int) -> Array:
     (stress may jump across a C0 knot, e.g. at the tendon/belly boundary)."""
     inset = 1e-7
     parts = [a + (b - a) * np.linspace(inset, 1 - inset, per_element + 1)
-             for a, b in zip(breaks[:-1], breaks[1:], strict=True)]
+             for a, b in itertools.pairwise(breaks)]
     return np.concatenate(parts)
 
 
@@ -55,7 +56,8 @@ def sample(problem: StressProblem, result: StressResult, *, per_element: int = 3
     Uc = np.clip(U, _INSET, 1 - _INSET)
     Vc = np.clip(V, _INSET, 1 - _INSET)
     points = point_set(muscle, Uc.ravel(), Vc.ravel(), W.ravel(), check=False)
-    field = stress_field(points, problem.material, result.displacement, result.activation)
+    field = stress_field(points, problem.material, result.displacement, result.activation,
+                         pressure=problem.pressures(result.displacement, points.parametric, points.X))
     # positions at the exact parameters (the inset is only for the stress evaluation)
     exact = point_set(muscle, U.ravel(), V.ravel(), W.ravel(), check=False)
     u_exact = np.einsum("na,nai->ni", exact.R, result.displacement[exact.index])
@@ -176,13 +178,14 @@ def plot_section(path: str | Path, problem: StressProblem, result: StressResult,
     z = field.current[:, 2].reshape(nv, nw) * 1e3
     quantities = [
         (field.von_mises.reshape(nv, nw) / 1e3, "von Mises stress [kPa] (log scale)", "magma", None),
-        (field.fibre_stress.reshape(nv, nw) / 1e3, "fibre (along-fibre Cauchy) stress [kPa]", "coolwarm", 0.0),
+        (field.fibre_stress.reshape(nv, nw) / 1e3, "fibre stress a·σa [kPa]", "coolwarm", 0.0),
     ]
     span_z = float(np.ptp(z)) or 1.0
     span_y = float(np.ptp(y)) or 1.0
     height = max(1.6, min(4.0, 10.0 * span_y / span_z + 0.9))
     fig, axes = plt.subplots(2, 1, figsize=(10, 2 * height + 1.2), constrained_layout=True)
     for ax, (values, label, cmap, centre) in zip(axes, quantities, strict=True):
+        norm: matplotlib.colors.Normalize
         if centre is None:  # log scale: belly (~10-100 kPa) and tendon (~MPa) both readable
             top = float(np.nanmax(values)) or 1.0
             norm = matplotlib.colors.LogNorm(vmin=max(top / 1e3, float(np.nanmin(values)), 1e-9), vmax=top)
@@ -230,6 +233,7 @@ def summary(problem: StressProblem, result: StressResult) -> dict[str, float | i
         "n_dofs": result.n_dofs,
         "n_free_dofs": result.n_free_dofs,
         "n_elements": problem.discretisation.n_elements,
+        "load_factor": result.load_factor,
         "load_steps": result.steps,
         "newton_iterations": result.newton_iterations,
         "wall_time_s": round(result.wall_time, 3),

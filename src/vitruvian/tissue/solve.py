@@ -1,8 +1,7 @@
-r"""Boundary conditions, the Newton solver, quasi-static load stepping and Newmark dynamics.
+r"""The Newton solver, quasi-static load stepping and Newmark dynamics of a stress problem.
 
-Dirichlet conditions act on the control points of a face. With open knot vectors those control
-points define the face, so any affine motion of the face (a bone's rigid motion, a uniform
-stretch) is imposed exactly. Newton's method runs on the free DOFs with the consistent tangent
+Dirichlet conditions (:class:`~vitruvian.tissue.boundary.FaceMotion`) act on the control
+points of a face. Newton's method runs on the free DOFs with the consistent tangent
 and a backtracking line search; a load step that fails is halved, and after
 ``max_step_cuts`` halvings :class:`~vitruvian.errors.NotConverged` reports the step, load
 factor and residual.
@@ -24,74 +23,15 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from vitruvian.errors import NotConverged, ProblemError
-from vitruvian.tissue.assembly import Discretisation
+from vitruvian.tissue.assembly import Discretisation, Volumetric
+from vitruvian.tissue.boundary import FaceMotion
 from vitruvian.tissue.geometry import Muscle
 from vitruvian.tissue.material import MuscleMaterial, check_activation
-from vitruvian.tissue.nurbs import FACES, Face
-from vitruvian.tissue.stress import StressField, stress_field
+from vitruvian.tissue.results import DynamicResult, StressResult
+from vitruvian.tissue.stress import stress_field
 
 Array = NDArray[np.float64]
 ProgressCallback = Callable[[float, str], None]
-
-
-def _rotation_matrix(rotation_vector: Array) -> Array:
-    """Rodrigues: rotation by |θ| [rad] about θ/|θ|."""
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle == 0.0:
-        return np.eye(3)
-    k = rotation_vector / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
-
-
-@dataclass(frozen=True)
-class FaceMotion:
-    """A Dirichlet condition: a face follows a rigid (or affine) motion, scaled by the load.
-
-    At load factor ``s`` a control point ``P`` of the face moves by
-    ``u = s t + (R(s θ) - I)(P - c) + s H (P - c)``: translation ``t``, rotation vector ``θ``
-    about ``c`` and displacement gradient ``H``. All zero (the default) clamps the face.
-
-    Attributes:
-        face: ``u0, u1, v0, v1, w0`` (muscle origin) or ``w1`` (insertion).
-        translation: Final translation t [m].
-        rotation: Final rotation vector θ [rad] (bone rotation about ``centre``).
-        gradient: Final displacement gradient H (3×3, row-major) [-], e.g. a uniform stretch.
-        centre: Centre c of rotation/gradient [m]; None = centroid of the face's control points.
-        components: Which displacement components (0 = x, 1 = y, 2 = z) are prescribed; the
-            others stay free (a roller).
-    """
-
-    face: Face
-    translation: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rotation: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    gradient: tuple[tuple[float, float, float], ...] | None = None
-    centre: tuple[float, float, float] | None = None
-    components: tuple[int, ...] = (0, 1, 2)
-
-    def __post_init__(self) -> None:
-        if self.face not in FACES:
-            raise ProblemError(f"FaceMotion.face: {self.face!r} is not a face; use one of {', '.join(FACES)}.")
-        for name in ("translation", "rotation"):
-            value = np.asarray(getattr(self, name), dtype=float)
-            if value.shape != (3,) or not np.all(np.isfinite(value)):
-                raise ProblemError(f"FaceMotion.{name} must be 3 finite numbers; got {getattr(self, name)!r}.")
-        if self.gradient is not None and np.asarray(self.gradient, dtype=float).shape != (3, 3):
-            raise ProblemError(f"FaceMotion.gradient must be a 3×3 matrix; got {self.gradient!r}.")
-        if not self.components or any(c not in (0, 1, 2) for c in self.components):
-            raise ProblemError(
-                f"FaceMotion.components must be a non-empty subset of (0, 1, 2); got {self.components!r}."
-            )
-
-    def displacement(self, points: Array, load: float) -> Array:
-        """Displacement [m] of the given control points (n, 3) at load factor ``load``."""
-        c = np.mean(points, axis=0) if self.centre is None else np.asarray(self.centre, float)
-        relative = points - c
-        R = _rotation_matrix(load * np.asarray(self.rotation, dtype=float))
-        u = load * np.asarray(self.translation, float) + relative @ (R - np.eye(3)).T
-        if self.gradient is not None:
-            u = u + load * relative @ np.asarray(self.gradient, dtype=float).T
-        return u
 
 
 @dataclass(frozen=True)
@@ -122,71 +62,13 @@ class NewtonOptions:
             )
 
 
-@dataclass(frozen=True)
-class StressResult:
-    """A converged deformation and its stresses.
-
-    Attributes:
-        displacement: Control-point displacements, shape (n_control_points, 3) [m].
-        field: Stresses at the Gauss points (see :class:`StressField`).
-        load_factor: Fraction of the prescribed motion and activation reached (1 = all).
-        activation: Activation used at that load [-].
-        n_dofs: Total displacement DOFs (3 per control point).
-        n_free_dofs: DOFs solved for (not prescribed).
-        newton_iterations: Total Newton iterations over all steps.
-        steps: Accepted load or time steps.
-        wall_time: [s].
-        residual: Final free residual norm [N].
-    """
-
-    displacement: Array
-    field: StressField
-    load_factor: float
-    activation: float
-    n_dofs: int
-    n_free_dofs: int
-    newton_iterations: int
-    steps: int
-    wall_time: float
-    residual: float
-
-    @property
-    def max_von_mises(self) -> float:
-        """Largest von Mises stress at the Gauss points [Pa]."""
-        return float(self.field.von_mises.max())
-
-
-@dataclass(frozen=True)
-class DynamicResult:
-    """A Newmark time history.
-
-    Attributes:
-        times: Output times, shape (n_steps + 1,) [s].
-        displacements: Control-point displacements at each time, (n_steps + 1, n_cp, 3) [m].
-        kinetic_energy: ½ vᵀ M v, shape (n_steps + 1,) [J].
-        strain_energy: ∫ W dV, shape (n_steps + 1,) [J].
-        final: The last state with its stresses.
-    """
-
-    times: Array
-    displacements: Array
-    kinetic_energy: Array
-    strain_energy: Array
-    final: StressResult
-
-    @property
-    def total_energy(self) -> Array:
-        """Kinetic plus strain energy [J]."""
-        return self.kinetic_energy + self.strain_energy
-
-
 class _StepFailed(Exception):
     def __init__(self, reason: str, iterations: int, residual: float) -> None:
         super().__init__(reason)
         self.reason, self.iterations, self.residual = reason, iterations, residual
 
 
-@dataclass
+@dataclass(frozen=True)
 class StressProblem:
     """A muscle, its material, activation and boundary motions: the stress analysis description.
 
@@ -198,6 +80,11 @@ class StressProblem:
         supports: Face motions (Dirichlet conditions); at least enough to stop rigid motion.
         activation: Target activation α in [0, 1] (reached at load factor 1).
         n_gauss: Gauss points per direction per element (default degree + 1).
+        volumetric: ``"pointwise"`` (default, standard Galerkin), ``"linear_pressure"`` or
+            ``"mean_dilatation"`` (projected volume ratio); see :class:`Discretisation`.
+
+    After construction ``discretisation`` holds the quadrature data, and ``fixed`` / ``free``
+    the prescribed and unknown DOF indices.
     """
 
     muscle: Muscle
@@ -205,15 +92,18 @@ class StressProblem:
     supports: Sequence[FaceMotion] = ()
     activation: float = 0.0
     n_gauss: int | None = None
+    volumetric: Volumetric = "pointwise"
 
     def __post_init__(self) -> None:
-        self.activation = check_activation(self.activation)
+        object.__setattr__(self, "activation", check_activation(self.activation))
+        object.__setattr__(self, "supports", tuple(self.supports))
         if not self.supports:
             raise ProblemError(
                 "StressProblem.supports is empty: give at least one FaceMotion (e.g. "
                 "FaceMotion('w0') clamps the origin) or the solid floats freely."
             )
-        self.discretisation = Discretisation(self.muscle, self.material, n_gauss=self.n_gauss)
+        object.__setattr__(self, "discretisation", Discretisation(
+            self.muscle, self.material, n_gauss=self.n_gauss, volumetric=self.volumetric))
         self._dirichlet()
 
     # ------------------------------------------------------------------ boundary conditions
@@ -226,9 +116,9 @@ class StressProblem:
             for c in solid.face_indices(support.face):
                 for comp in support.components:
                     owner[3 * int(c) + comp] = (support.face, support)
-        self.fixed = np.array(sorted(owner), dtype=np.int64)
-        self.free = np.setdiff1d(np.arange(self.discretisation.n_dofs), self.fixed)
-        self._owners = owner
+        fixed = np.array(sorted(owner), dtype=np.int64)
+        object.__setattr__(self, "fixed", fixed)
+        object.__setattr__(self, "free", np.setdiff1d(np.arange(self.discretisation.n_dofs), fixed))
         # Consistency check where supports overlap (edges shared by two faces).
         values: dict[int, float] = {}
         for support in self.supports:
@@ -267,8 +157,11 @@ class StressProblem:
         options: NewtonOptions,
         *,
         inertia: tuple[sp.csr_matrix, float, Array] | None = None,
-    ) -> tuple[Array, int, float]:
-        """Solve one step; ``inertia = (M, c, b)`` adds ``M (c u - b)`` to the residual."""
+    ) -> tuple[Array, int, float, float]:
+        """Solve one step; ``inertia = (M, c, b)`` adds ``M (c u - b)`` to the residual.
+
+        Returns ``(u, iterations, residual norm [N], strain energy at u [J])``.
+        """
         disc = self.discretisation
         free, fixed = self.free, self.fixed
         u = u_start.copy()
@@ -277,8 +170,11 @@ class StressProblem:
         floor = 1e-14 * disc.stiffness_scale * disc.volume ** (2.0 / 3.0)
         last_residual = math.inf
 
+        strain_energy = {"value": math.nan}
+
         def evaluate(u_trial: Array, tangent: bool) -> tuple[float, Array, sp.csr_matrix | None, float, float]:
             energy, f, K, min_det = disc.assemble(u_trial, activation, tangent=tangent)
+            strain_energy["value"] = energy
             scale = float(np.linalg.norm(f)) if np.all(np.isfinite(f)) else math.inf
             if inertia is not None and np.all(np.isfinite(f)):
                 M, c, b = inertia
@@ -292,9 +188,14 @@ class StressProblem:
             return energy, f, K, min_det, scale
 
         cached: tuple[float, Array, sp.csr_matrix | None, float, float] | None = None
+        cached_strain = math.nan
         full_steps = True
         for iteration in range(1, options.max_iterations + 1):
-            energy, f, K, min_det, scale = cached if cached is not None else evaluate(u, True)
+            if cached is not None:
+                energy, f, K, min_det, scale = cached
+                strain_energy["value"] = cached_strain
+            else:
+                energy, f, K, min_det, scale = evaluate(u, True)
             cached = None
             if not min_det > 0:
                 raise _StepFailed(f"an element inverted (min det F = {min_det:.3g})", iteration, math.nan)
@@ -302,7 +203,7 @@ class StressProblem:
             norm = float(np.linalg.norm(r_free))
             last_residual = norm
             if not np.any(pending) and norm <= max(options.tolerance * scale, floor):
-                return u, iteration - 1, norm
+                return u, iteration - 1, norm, strain_energy["value"]
             assert K is not None
             rhs = -(r_free + K[free][:, fixed] @ pending)
             try:
@@ -348,7 +249,7 @@ class StressProblem:
             step = best[0]
             full_steps = step == 1.0
             if full_steps and evaluation[2] is not None:
-                cached = evaluation
+                cached, cached_strain = evaluation, strain_energy["value"]
             u = u + step * du
             pending = pending * (1 - step)
             if np.max(np.abs(pending), initial=0.0) < 1e-15:
@@ -390,7 +291,7 @@ class StressProblem:
         while load < 1.0 - 1e-12:
             target = min(1.0, load + increment)
             try:
-                u_new, iterations, residual = self._newton(
+                u_new, iterations, residual, _ = self._newton(
                     u, self.prescribed(target), self.activation * target, options
                 )
             except _StepFailed as failure:
@@ -423,7 +324,8 @@ class StressProblem:
         return StressResult(
             displacement=u.reshape(-1, 3).copy(),
             field=stress_field(disc.points, disc.material, u, activation,
-                               F=disc.deformation_gradient(u).reshape(-1, 3, 3)),
+                               F=disc.deformation_gradient(u).reshape(-1, 3, 3),
+                               pressure=self.pressures(u, disc.points.parametric, disc.points.X)),
             load_factor=load,
             activation=activation,
             n_dofs=disc.n_dofs,
@@ -433,6 +335,11 @@ class StressProblem:
             wall_time=time.perf_counter() - t0,
             residual=residual,
         )
+
+    def pressures(self, displacement: Array, parametric: Array, reference: Array) -> Array | None:
+        """Projected pressure κ (ΠJ − 1) [Pa] at points given by their parametric (n, 3) and
+        reference (n, 3) coordinates; None when the volumetric energy is pointwise."""
+        return self.discretisation.pressure_at(np.ravel(displacement), parametric, reference)
 
     # ------------------------------------------------------------------ dynamics
 
@@ -478,7 +385,7 @@ class StressProblem:
         disc = self.discretisation
         free, fixed = self.free, self.fixed
         M = disc.mass_matrix()
-        n_steps = int(math.ceil(duration / time_step - 1e-9))
+        n_steps = math.ceil(duration / time_step - 1e-9)
         dt = duration / n_steps
         s0 = float(load_of(0.0))
         u = np.zeros(disc.n_dofs)
@@ -508,7 +415,7 @@ class StressProblem:
                 raise ProblemError(f"load factor s(t) must stay in [0, 1]; s({t:g}) = {s!r}.")
             b = c * (u + dt * v) + (1.0 / (2 * beta) - 1.0) * a  # a_{n+1} = c u_{n+1} - b
             try:
-                u_new, iterations, residual = self._newton(
+                u_new, iterations, residual, energy = self._newton(
                     u, self.prescribed(s), self.activation * s, options, inertia=(M, c, b)
                 )
             except _StepFailed as failure:
@@ -522,7 +429,6 @@ class StressProblem:
             v = v + dt * ((1 - gamma) * a + gamma * a_new)
             u, a = u_new, a_new
             total_iterations += iterations
-            energy, _, _, _ = disc.assemble(u, self.activation * s, tangent=False)
             times.append(t)
             history.append(u.reshape(-1, 3).copy())
             kinetic.append(0.5 * float(v @ (M @ v)))
@@ -537,3 +443,6 @@ class StressProblem:
             strain_energy=np.array(strain),
             final=final,
         )
+
+
+__all__ = ["DynamicResult", "FaceMotion", "NewtonOptions", "StressProblem", "StressResult"]

@@ -60,7 +60,7 @@ def von_mises(cauchy: Array) -> Array:
 
 
 def stress_field(points, material: MuscleMaterial, displacement: Array, activation: float,
-                 *, F: Array | None = None) -> StressField:
+                 *, F: Array | None = None, pressure: Array | None = None) -> StressField:
     """Evaluate stresses at the points of a :class:`~vitruvian.tissue.assembly.PointSet`.
 
     Args:
@@ -69,6 +69,8 @@ def stress_field(points, material: MuscleMaterial, displacement: Array, activati
         displacement: Control-point displacements, shape (n_dofs,) or (n_cp, 3) [m].
         activation: Activation α in [0, 1].
         F: Deformation gradients if already known, shape (n, 3, 3).
+        pressure: Mean-dilatation pressure at each point [Pa]; when given, it replaces the
+            pointwise volumetric stress κ (J − 1).
     """
     d = np.asarray(displacement, dtype=float).reshape(-1, 3)
     u_local = d[points.index]  # (n, a, 3)
@@ -78,9 +80,13 @@ def stress_field(points, material: MuscleMaterial, displacement: Array, activati
     J = np.linalg.det(F)
     E = green_strain_voigt(F)
     params = material.parameters(activation, points.tendon.astype(float))
+    if pressure is not None:
+        params[1] = 0.0
     _, S_v = evaluate_stress(E, points.fibre, params)
     S = voigt_to_tensor(S_v)
     sigma = np.einsum("niI,nIJ,nkJ->nik", F, S, F) / J[:, None, None]
+    if pressure is not None:
+        sigma = sigma + np.asarray(pressure, dtype=float)[:, None, None] * np.eye(3)
     fa = np.einsum("niI,nI->ni", F, points.fibre)
     stretch = np.linalg.norm(fa, axis=1)
     a = fa / stretch[:, None]

@@ -99,7 +99,7 @@ def verify_uniaxial(
         FaceMotion("u1", translation=(stretch - 1.0, 0.0, 0.0), components=(0,)),
     ]
     problem = StressProblem(muscle, MuscleMaterial.neo_hookean(shear_modulus, bulk_modulus), supports)
-    steps = max(1, int(math.ceil(abs(math.log(stretch)) / 0.1)))
+    steps = max(1, math.ceil(abs(math.log(stretch)) / 0.1))
     result = problem.solve_static(steps=steps, options=NewtonOptions(tolerance=1e-11))
     weights = problem.discretisation.weight
     sigma = float(np.dot(result.field.cauchy[:, 0, 0], weights) / weights.sum())
@@ -178,7 +178,8 @@ def verify_thick_cylinder(
         FaceMotion("w1", components=(2,)),
     ]
     material = MuscleMaterial.neo_hookean(shear_modulus, bulk_modulus)
-    problem = StressProblem(Muscle("cylinder", solid), material, supports, n_gauss=degree + 2)
+    problem = StressProblem(Muscle("cylinder", solid), material, supports, n_gauss=degree + 2,
+                            volumetric="pointwise")
     result = problem.solve_static(steps=1, options=NewtonOptions(tolerance=1e-12))
     field, weight = result.field, problem.discretisation.weight
     X = field.reference
