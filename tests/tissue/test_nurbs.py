@@ -129,3 +129,23 @@ def test_bad_geometry_is_reported_clearly():
     with pytest.raises(ModelError, match="weights must be positive"):
         solid = vtt.block().solid
         vtt.NurbsSolid(solid.knots, solid.degrees, solid.control_points, -solid.weights)
+
+
+def test_every_muscle_of_the_upper_extremity_model_can_be_meshed():
+    from vitruvian.model import Model
+    from vitruvian.muscles.upper_extremity import upper_extremity
+
+    model = upper_extremity(Model.from_anthropometry(stature=1.75, body_mass=72.0, sex="male"))
+    for line in model.muscles:
+        known_lengths = line.optimal_fiber_length > 0
+        muscle = vtt.solid_for_muscle(line, length=None if known_lengths else 0.25)
+        belly = muscle.solid.evaluate(np.linspace(0, 1, 9), 0.0, 0.5)
+        area = np.pi * np.hypot(belly[:, 0], belly[:, 1]).mean() ** 2
+        expected = line.pcsa if line.pcsa > 0 else line.max_isometric_force / 3e5
+        assert area == pytest.approx(expected, rel=1e-9), line.name
+        total = line.optimal_fiber_length + line.tendon_slack_length if known_lengths else 0.25
+        assert muscle.length == pytest.approx(total)
+        vtt.Discretisation(muscle.refine(degree=2, elements=(1, 1, 5)), vtt.MuscleMaterial())
+    assert len(model.muscles) >= 30
+    with pytest.raises(ModelError, match=r"muscle 'trapezius_upper': a solid needs"):
+        vtt.solid_for_muscle(model.muscles[0])

@@ -31,7 +31,8 @@ def render_skin(skin: Skin, vertices: np.ndarray, *, view: str = "iso", style: s
 def render_posture(model: Model, q: Any, *, skin: Skin | None = None, view: str = "iso",
                    style: str = "solid", width: int = 1280, height: int = 720,
                    scene: str | Path | dict | list[SceneMesh] | None = None,
-                   method: str = "dqs", floor: bool = True, supersample: int = 2) -> Picture:
+                   method: str = "dqs", relax: bool = True, floor: bool = True,
+                   supersample: int = 2) -> Picture:
     """A picture of ``model`` at posture ``q`` (a State or joint values (n_dof,) [rad or m]).
 
     Args:
@@ -43,6 +44,7 @@ def render_posture(model: Model, q: Any, *, skin: Skin | None = None, view: str 
         width, height: Picture size [px].
         scene: A task YAML path, a task mapping, or scene meshes (targets, obstacles).
         method: Skinning method, ``"dqs"`` (default) or ``"lbs"``.
+        relax: Untangle folded creases after skinning (see :meth:`Skin.pose`).
         floor: Draw the floor grid.
         supersample: Anti-aliasing factor per axis.
 
@@ -53,7 +55,7 @@ def render_posture(model: Model, q: Any, *, skin: Skin | None = None, view: str 
 
     if skin is None:
         skin = build_skin(model, cache=True)
-    vertices = skin.pose(model, q, method=method)  # type: ignore[arg-type]
+    vertices = skin.pose(model, q, method=method, relax=relax)  # type: ignore[arg-type]
     if isinstance(scene, (str, Path)):
         scene = read_scene(scene)
     elif isinstance(scene, dict):

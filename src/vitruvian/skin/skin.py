@@ -79,20 +79,29 @@ class Skin:
         poses = segment_poses(model, q)
         return np.stack([poses[name] for name in self.segment_names])
 
-    def pose(self, model: Model, q: Any, *, method: _deform.Method = "lbs") -> np.ndarray:
+    def pose(self, model: Model, q: Any, *, method: _deform.Method = "lbs",
+             relax: bool = False) -> np.ndarray:
         """Vertices (n, 3) [m] of the skin at posture ``q`` (a State or an array (n_dof,)).
 
         Args:
             model: The model the skin was built for.
             q: Joint values [rad or m] or a :class:`~vitruvian.model.State`.
             method: ``"lbs"`` (linear blend) or ``"dqs"`` (dual quaternion).
+            relax: Untangle triangles folded over in strongly flexed creases
+                (:func:`vitruvian.skin.relax.relax_creases`); slower (up to ~0.5 s).
         """
         S = _deform.skinning_transforms(self.bind_inverse, self.segment_poses(model, q))
         if method == "lbs":
-            return _deform.lbs(self.vertices, self.joints, self.weights, S)
-        if method == "dqs":
-            return _deform.dqs(self.vertices, self.joints, self.weights, S)
-        raise InputError(f"skinning method {method!r} is not known; choose 'lbs' or 'dqs'.")
+            v = _deform.lbs(self.vertices, self.joints, self.weights, S)
+        elif method == "dqs":
+            v = _deform.dqs(self.vertices, self.joints, self.weights, S)
+        else:
+            raise InputError(f"skinning method {method!r} is not known; choose 'lbs' or 'dqs'.")
+        if relax:
+            from vitruvian.skin.relax import relax_creases
+
+            v, _ = relax_creases(self.vertices, v, self.faces, self.joints, self.weights, S)
+        return v
 
     def dominant_segment(self) -> np.ndarray:
         """Index of each vertex's largest-weight bone, shape (n,)."""

@@ -35,6 +35,7 @@ from vitruvian.tissue.geometry import (
     muscle_from_hill,
     quarter_annulus,
     rectangle_surface,
+    solid_for_muscle,
     strap_muscle,
 )
 from vitruvian.tissue.material import (
@@ -91,6 +92,7 @@ __all__ = [
     "rectangle_surface",
     "run_case",
     "sample",
+    "solid_for_muscle",
     "strap_muscle",
     "stress_field",
     "summary",

@@ -290,6 +290,48 @@ def muscle_from_hill(
     )
 
 
+def solid_for_muscle(
+    line: object,
+    *,
+    length: float | None = None,
+    max_isometric_stress: float = 3.0e5,
+    tendon_radius_ratio: float = 0.3,
+) -> Muscle:
+    """Fusiform solid for a muscle of the muscle model (``vitruvian.muscles``), by duck typing.
+
+    Reads ``name``, ``max_isometric_force`` [N], ``optimal_fiber_length`` and
+    ``tendon_slack_length`` [m] and, if positive, ``pcsa`` [m²] (else the cross-section is
+    ``max_isometric_force / max_isometric_stress``). The solid's length is fibre plus tendon
+    slack length; each tendon gets half the slack, capped at 40 % of the total so a belly
+    remains. For muscles without lengths give ``length`` (e.g. the path length at rest [m]);
+    each tendon is then 15 % of it.
+
+    Raises:
+        ModelError: naming the muscle when its force or lengths are missing (zero).
+    """
+    name = str(getattr(line, "name", "muscle"))
+    force = float(getattr(line, "max_isometric_force", 0.0))
+    fibre = float(getattr(line, "optimal_fiber_length", 0.0))
+    slack = float(getattr(line, "tendon_slack_length", 0.0))
+    pcsa = float(getattr(line, "pcsa", 0.0) or 0.0)
+    if fibre <= 0 and length is not None and length > 0:
+        fibre, slack = 0.7 * length, 0.3 * length
+    if not (fibre > 0 and slack >= 0 and (force > 0 or pcsa > 0)):
+        raise ModelError(
+            f"muscle {name!r}: a solid needs optimal_fiber_length > 0 [m] (or length=...), "
+            f"tendon_slack_length >= 0 [m] and max_isometric_force [N] or pcsa [m²] > 0; got "
+            f"{fibre!r}, {slack!r}, {force!r}, {pcsa!r}."
+        )
+    if not 0 < tendon_radius_ratio < 1:
+        raise ModelError(f"tendon_radius_ratio must be in (0, 1); got {tendon_radius_ratio!r}.")
+    area = pcsa if pcsa > 0 else force / max_isometric_stress
+    belly = math.sqrt(area / math.pi)
+    length = fibre + slack
+    tendon = min(slack / 2, 0.4 * length) if slack > 0 else 0.1 * length
+    return fusiform_muscle(length=length, belly_radius=belly, tendon_radius=tendon_radius_ratio * belly,
+                           tendon_length=tendon, name=name)
+
+
 def fibre_directions(solid: NurbsSolid, u: ArrayLike, v: ArrayLike, w: ArrayLike) -> Array:
     """Unit fibre directions :math:`X_{,w}/|X_{,w}|` (reference configuration), shape (n, 3)."""
     J = solid.jacobian(u, v, w)
@@ -306,5 +348,6 @@ __all__ = [
     "muscle_from_hill",
     "quarter_annulus",
     "rectangle_surface",
+    "solid_for_muscle",
     "strap_muscle",
 ]
