@@ -16,10 +16,10 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_report, markdown_table  # noqa: E402
+from _machine import machine_report, markdown_table
 
-import vitruvian as vt  # noqa: E402
-from vitruvian._codegen import compile_function  # noqa: E402
+import vitruvian as vt
+from vitruvian._codegen import compile_function
 
 
 def median_time(fn, repeats: int) -> tuple[float, float]:

@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_report, markdown_table  # noqa: E402
+from _machine import machine_report, markdown_table
 
-import vitruvian as vt  # noqa: E402
-from vitruvian import kinematics, measures  # noqa: E402
-from vitruvian import posture as P  # noqa: E402
+import vitruvian as vt
+from vitruvian import kinematics, measures
+from vitruvian import posture as P
 
 TIP = "right_index_tip"
 SUCCESS = 1e-4   # [m]
@@ -118,8 +118,8 @@ def bench_pinocchio_dls(model, targets, reduced, order, free_idx):
 
 
 def bench_pink(model, targets, reduced, order, free_idx):
-    import pinocchio as pin
     import pink
+    import pinocchio as pin
     from pink.tasks import FrameTask
 
     q = np.zeros(reduced.nq)

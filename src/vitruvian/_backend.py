@@ -108,7 +108,7 @@ def transform_point(T: Any, p: np.ndarray) -> Any:
     p = np.asarray(p, dtype=float)
     if is_symbolic(T):
         return casadi.mtimes(T[:3, :3], casadi.DM(p)) + T[:3, 3]
-    return np.einsum("...ij,j->...i", T[..., :3, :3], p) + T[..., :3, 3]
+    return T[..., :3, :3] @ p + T[..., :3, 3]
 
 
 def rotate_vector(T_or_R: Any, v: np.ndarray) -> Any:
@@ -116,7 +116,7 @@ def rotate_vector(T_or_R: Any, v: np.ndarray) -> Any:
     v = np.asarray(v, dtype=float)
     if is_symbolic(T_or_R):
         return casadi.mtimes(T_or_R[:3, :3], casadi.DM(v))
-    return np.einsum("...ij,j->...i", T_or_R[..., :3, :3], v)
+    return T_or_R[..., :3, :3] @ v
 
 
 def cross(a: Any, b: Any) -> Any:

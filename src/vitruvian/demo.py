@@ -1,4 +1,10 @@
-"""``make demo``: build the 50th-percentile male, summarise it, write its model file and URDF."""
+"""``make demo``: the main job.
+
+1. Build the 50th-percentile male, print its summary, write ``out/model.json`` and
+   ``out/vitruvian.urdf``.
+2. Predict the seated cockpit reach (``examples/tasks/seated_dashboard_reach.yaml``): write
+   ``out/cockpit_result.json`` and a picture ``out/cockpit.png``.
+"""
 
 from __future__ import annotations
 
@@ -6,16 +12,34 @@ from pathlib import Path
 
 import vitruvian as vt
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
 
 def main(out_dir: str | Path = "out") -> None:
+    from rich.console import Console
+
+    from vitruvian.cli.model_commands import _summary
+    from vitruvian.posture.render import posture_picture
+    from vitruvian.posture.taskfile import load_task
+
+    console = Console()
     out = Path(out_dir)
     model = vt.Model.from_anthropometry()
-    from vitruvian.cli.model_commands import _summary
-
     _summary(model)
-    model_path = vt.io.save_model(model, out / "model.json")
-    urdf_path = vt.io.write_urdf(model, out / "vitruvian.urdf")
-    print(f"wrote {model_path} and {urdf_path}")
+    written = [vt.io.save_model(model, out / "model.json"), vt.io.write_urdf(model,
+                                                                          out / "vitruvian.urdf")]
+
+    task = load_task(EXAMPLES / "tasks" / "seated_dashboard_reach.yaml")
+    result = task.problem.solve(allow_failure=True)
+    written.append(vt.io.write_json(out / "cockpit_result.json", result.to_dict()))
+    written.append(posture_picture(task.model, result.q, out / "cockpit.png",
+                                   targets=task.targets, obstacles=task.problem.obstacles,
+                                   title=f"seated dashboard reach — {result.status.value}"))
+    console.print(f"cockpit reach: [bold]{result.status.value}[/bold] in "
+                  f"{result.wall_time * 1000:.0f} ms, fingertip error "
+                  f"{result.target_errors['right_index_tip'] * 1000:.3f} mm, discomfort "
+                  f"{result.measures['discomfort']:.3g}")
+    console.print("wrote:\n  " + "\n  ".join(str(p) for p in written))
 
 
 if __name__ == "__main__":

@@ -74,12 +74,12 @@ class MissingDependency(VitruvianError, ImportError):
 
 
 __all__ = [
-    "VitruvianError",
-    "ModelError",
-    "ProblemError",
     "InputError",
     "LimitError",
-    "UnknownNameError",
-    "NotConverged",
     "MissingDependency",
+    "ModelError",
+    "NotConverged",
+    "ProblemError",
+    "UnknownNameError",
+    "VitruvianError",
 ]

@@ -4,9 +4,9 @@ import json
 
 import numpy as np
 import pytest
+from tests.conftest import random_postures
 
 import vitruvian as vt
-from tests.conftest import random_postures
 from vitruvian.errors import InputError, UnknownNameError
 
 

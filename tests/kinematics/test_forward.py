@@ -6,8 +6,8 @@ import casadi
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from tests.conftest import ARM3_LINKS, PLANAR_LINKS, random_postures
+
 from vitruvian import kinematics
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from tests.conftest import random_postures
+
 from vitruvian import kinematics
 from vitruvian.io import write_urdf
 

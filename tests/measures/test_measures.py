@@ -7,8 +7,8 @@ import math
 import casadi
 import numpy as np
 import pytest
-
 from tests.conftest import random_postures
+
 from vitruvian import kinematics, measures
 
 # Reference values of Q(r) = (0.5 sin(5 r + 1.571) + 0.5)^100 (performance-measures.md §6).

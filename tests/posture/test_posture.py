@@ -6,8 +6,8 @@ import casadi
 import numpy as np
 import pytest
 from scipy.optimize import minimize
-
 from tests.conftest import random_postures
+
 from vitruvian import kinematics, measures
 from vitruvian import posture as P
 from vitruvian._codegen import native_function

@@ -9,4 +9,4 @@
 from vitruvian.anthropometry.body import SEXES, Anthropometry, percentile_value
 from vitruvian.anthropometry.segments import SegmentInertia, segment_inertia
 
-__all__ = ["Anthropometry", "SEXES", "percentile_value", "SegmentInertia", "segment_inertia"]
+__all__ = ["SEXES", "Anthropometry", "SegmentInertia", "percentile_value", "segment_inertia"]

@@ -107,7 +107,7 @@ class Anthropometry:
 
     @classmethod
     def from_percentile(cls, sex: str = "male", percentile: float = 50.0, *,
-                        age: float = 30.0) -> "Anthropometry":
+                        age: float = 30.0) -> Anthropometry:
         """A body whose stature, mass and hand size are at one ANSUR II percentile."""
         _check_percentile(percentile)
         return cls(
@@ -125,7 +125,7 @@ class Anthropometry:
     def from_measurements(cls, *, sex: str = "male", stature: float | None = None,
                           body_mass: float | None = None, hand_length: float | None = None,
                           hand_breadth: float | None = None, age: float = 30.0,
-                          ) -> "Anthropometry":
+                          ) -> Anthropometry:
         """A body from explicit measurements; missing ones are scaled from the 50th percentile.
 
         Stature alone scales the mass with stature squared (constant body-mass index of the
@@ -157,6 +157,6 @@ class Anthropometry:
                    f"mass {body_mass:.1f} kg)",
         )
 
-    def with_age(self, age: float) -> "Anthropometry":
+    def with_age(self, age: float) -> Anthropometry:
         """A copy with another age [years]."""
         return replace(self, age=age)

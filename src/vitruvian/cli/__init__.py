@@ -20,7 +20,7 @@ except ImportError as err:  # pragma: no cover - exercised only without the extr
     raise MissingDependency("the vitruvian command line", "cli", err) from err
 
 # Modules under vitruvian.cli, each with register(app: typer.Typer).
-COMMAND_MODULES = ["model_commands", "export", "posture", "heart", "stress", "muscles", "skin_commands"]
+COMMAND_MODULES = ["model_commands", "export", "posture", "heart", "stress", "muscles", "skin_commands", "serve"]
 
 
 class VitruvianCommandGroup(TyperGroup):
@@ -56,4 +56,4 @@ def main() -> None:
     sys.exit(app(standalone_mode=True))
 
 
-__all__ = ["app", "main", "COMMAND_MODULES"]
+__all__ = ["COMMAND_MODULES", "app", "main"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import numpy as np
 import typer
@@ -47,7 +47,7 @@ def _summary(model: Model) -> None:
 
 def model_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print the model as JSON.")] = False,
-    output: Annotated[Optional[Path], typer.Option(
+    output: Annotated[Path | None, typer.Option(
         "-o", "--output", help="Also write the model JSON to this file.")] = None,
     sex: Sex = "male", percentile: Percentile = None, stature: Stature = None, mass: Mass = None,
     model_file: ModelFile = None,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -12,16 +12,16 @@ from vitruvian.model import Model
 
 Sex = Annotated[str, typer.Option("--sex", help="Body sex: male or female.",
                                   rich_help_panel="Body")]
-Percentile = Annotated[Optional[float], typer.Option(
+Percentile = Annotated[float | None, typer.Option(
     "--percentile", help="Stature/mass percentile 1–99 (ANSUR II). Default 50.",
     rich_help_panel="Body")]
-Stature = Annotated[Optional[float], typer.Option(
+Stature = Annotated[float | None, typer.Option(
     "--stature", help="Explicit stature [m], e.g. 1.80 (instead of --percentile).",
     rich_help_panel="Body")]
-Mass = Annotated[Optional[float], typer.Option(
+Mass = Annotated[float | None, typer.Option(
     "--mass", help="Explicit body mass [kg] (with or without --stature).",
     rich_help_panel="Body")]
-ModelFile = Annotated[Optional[Path], typer.Option(
+ModelFile = Annotated[Path | None, typer.Option(
     "--model", help="A model JSON written by 'vitruvian model --json -o FILE' "
                     "(overrides the body options).", rich_help_panel="Body")]
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -15,7 +15,7 @@ def posture_command(
                                               "targets, orientations, obstacles, measures.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Result JSON to write.")] = Path(
         "result.json"),
-    png: Annotated[Optional[Path], typer.Option("--png", help="Also draw the posture to a PNG.")
+    png: Annotated[Path | None, typer.Option("--png", help="Also draw the posture to a PNG.")
                    ] = None,
     view: Annotated[str, typer.Option(help="Picture view: iso, front, side or top.")] = "iso",
     solver: Annotated[str, typer.Option(help="auto (fast SQP, IPOPT fallback), sqp or ipopt.")

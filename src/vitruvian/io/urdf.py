@@ -75,8 +75,8 @@ def to_urdf(model: Model) -> str:
             f'    <child link="{dof.name}_link"/>',
             f"    {_origin(origin)}",
             '    <axis xyz="0 0 1"/>',
-            f'    <limit lower="{float(dof.lower)!r}" upper="{float(dof.upper)!r}" effort="1000" '
-            f'velocity="10"/>',
+            (f'    <limit lower="{float(dof.lower)!r}" upper="{float(dof.upper)!r}" '
+             'effort="1000" velocity="10"/>'),
             "  </joint>",
         ]
     for seg in model.segments:
@@ -87,9 +87,9 @@ def to_urdf(model: Model) -> str:
                 "    <inertial>",
                 f'      <origin xyz="{" ".join(repr(float(v)) for v in seg.com)}" rpy="0 0 0"/>',
                 f'      <mass value="{float(seg.mass)!r}"/>',
-                f'      <inertia ixx="{float(I[0, 0])!r}" ixy="{float(I[0, 1])!r}" '
-                f'ixz="{float(I[0, 2])!r}" iyy="{float(I[1, 1])!r}" iyz="{float(I[1, 2])!r}" '
-                f'izz="{float(I[2, 2])!r}"/>',
+                (f'      <inertia ixx="{float(I[0, 0])!r}" ixy="{float(I[0, 1])!r}" '
+                 f'ixz="{float(I[0, 2])!r}" iyy="{float(I[1, 1])!r}" iyz="{float(I[1, 2])!r}" '
+                 f'izz="{float(I[2, 2])!r}"/>'),
                 "    </inertial>",
             ]
         lines.append("  </link>")

@@ -28,13 +28,13 @@ from vitruvian.kinematics.forward import (
 
 __all__ = [
     "Kinematics",
-    "position",
-    "position_jacobian",
-    "orientation",
-    "orientation_jacobian",
-    "segment_pose",
-    "segment_poses",
-    "landmark_positions",
     "center_of_mass",
     "com_jacobian",
+    "landmark_positions",
+    "orientation",
+    "orientation_jacobian",
+    "position",
+    "position_jacobian",
+    "segment_pose",
+    "segment_poses",
 ]

@@ -32,7 +32,7 @@ class Kinematics:
             if q.shape not in ((n, 1), (1, n)) and not (n == 1 and q.shape == (1, 1)):
                 raise ModelError(f"symbolic q has shape {q.shape}; expected ({n}, 1).")
             self.q = casadi.vec(q)
-            self._dh_cache: dict[int, Any] = {}
+            self._dh_cache = {}
         else:
             q = np.asarray(q, dtype=float)
             if q.ndim == 0 or q.shape[-1] != n:
@@ -41,9 +41,13 @@ class Kinematics:
                     f"DOF in Model.dof_names order.")
             self.q = q
             prismatic = index["prismatic"]
-            theta = index["theta_offset"] + np.where(prismatic, 0.0, q)
-            d = index["d"] + np.where(prismatic, q, 0.0)
-            self._dh_all = B.dh_transform(theta, d, index["a"], index["alpha"])  # (..., n, 4, 4)
+            self._theta = index["theta_offset"] + np.where(prismatic, 0.0, q)
+            self._d = index["d"] + np.where(prismatic, q, 0.0)
+            # Small batches: all DH transforms in one vectorised call. Large batches: one DOF
+            # at a time, on demand (contiguous (N, 4, 4) arrays, a fraction of the memory).
+            self._dh_all = B.dh_transform(self._theta, self._d, index["a"], index["alpha"]) \
+                if q[..., 0].size <= 64 else None
+            self._dh_cache = {}
         self._pre: dict[int, Any] = {}
         self._frames: dict[int, Any] = {}
         self._segments: dict[int, Any] = {}
@@ -51,7 +55,13 @@ class Kinematics:
     # ------------------------------------------------------------------ frames
     def _dh(self, i: int) -> Any:
         if not self.symbolic:
-            return self._dh_all[..., i, :, :]
+            if self._dh_all is not None:
+                return self._dh_all[..., i, :, :]
+            if i not in self._dh_cache:
+                dof = self.model.dofs[i]
+                self._dh_cache[i] = B.dh_transform(self._theta[..., i], self._d[..., i], dof.a,
+                                                   dof.alpha)
+            return self._dh_cache[i]
         if i not in self._dh_cache:
             dof = self.model.dofs[i]
             if dof.kind == "prismatic":

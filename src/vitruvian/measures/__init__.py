@@ -25,15 +25,15 @@ from vitruvian.measures.core import (
 )
 
 __all__ = [
-    "joint_displacement",
-    "effort",
-    "delta_potential_energy",
-    "discomfort",
-    "vision",
-    "acuity",
-    "line_of_sight_angle",
-    "joint_limit_penalty",
-    "discomfort_region_weight",
     "DISCOMFORT_G",
     "VISION_ACUITY_FACTOR",
+    "acuity",
+    "delta_potential_energy",
+    "discomfort",
+    "discomfort_region_weight",
+    "effort",
+    "joint_displacement",
+    "joint_limit_penalty",
+    "line_of_sight_angle",
+    "vision",
 ]

@@ -3,5 +3,14 @@
 from vitruvian.model.dh import AxisLine, DHParameters, chain_to_dh, dh_matrix
 from vitruvian.model.model import Dof, Landmark, Model, Segment, State
 
-__all__ = ["Model", "State", "Dof", "Segment", "Landmark", "AxisLine", "DHParameters",
-           "chain_to_dh", "dh_matrix"]
+__all__ = [
+           "AxisLine",
+           "DHParameters",
+           "Dof",
+           "Landmark",
+           "Model",
+           "Segment",
+           "State",
+           "chain_to_dh",
+           "dh_matrix",
+]

@@ -141,7 +141,7 @@ def _moments_long_z(inertia, length: float) -> tuple[float, float, float]:
     return (m * (r_sag * length) ** 2, m * (r_trans * length) ** 2, m * (r_long * length) ** 2)
 
 
-def build_human(body: Anthropometry) -> Model:  # noqa: PLR0915 - one readable recipe
+def build_human(body: Anthropometry) -> Model:
     """Assemble the 105-DOF model for ``body`` (see the module docstring for the layout)."""
     H = body.stature
     seg = segment_inertia(body)

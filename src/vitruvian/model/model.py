@@ -193,7 +193,7 @@ class Model:
     def from_anthropometry(cls, *, sex: str = "male", percentile: float | None = None,
                            stature: float | None = None, body_mass: float | None = None,
                            hand_length: float | None = None, hand_breadth: float | None = None,
-                           age: float = 30.0) -> "Model":
+                           age: float = 30.0) -> Model:
         """Build the full-body model (105 DOFs with two 25-DOF hands).
 
         Give either a stature ``percentile`` (1–99, ANSUR II) or explicit ``stature`` [m] and
@@ -221,7 +221,7 @@ class Model:
         return build_human(body)
 
     @classmethod
-    def from_body(cls, body: Anthropometry) -> "Model":
+    def from_body(cls, body: Anthropometry) -> Model:
         """Build the full-body model from an :class:`Anthropometry`."""
         from vitruvian.model.human import build_human
 
@@ -319,12 +319,12 @@ class Model:
         return () if dof_index < 0 else self._index["ancestors"][dof_index]
 
     # ----------------------------------------------------------------------------- states
-    def neutral_state(self) -> "State":
+    def neutral_state(self) -> State:
         """The neutral standing posture (seed §3.1.2)."""
         return State(self.neutral)
 
     def state_from_joints(self, joints: Mapping[str, float], *, clamp: bool = False,
-                          base: np.ndarray | None = None, where: str = "") -> "State":
+                          base: np.ndarray | None = None, where: str = "") -> State:
         """A State from ``{dof_name: value}``; DOFs left out keep ``base`` (default neutral).
 
         Raises:
@@ -384,5 +384,5 @@ class State:
             if value is not None:
                 object.__setattr__(self, name, _frozen_array(value, q.shape))
 
-    def with_q(self, q: np.ndarray) -> "State":
+    def with_q(self, q: np.ndarray) -> State:
         return replace(self, q=q)

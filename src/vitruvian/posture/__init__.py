@@ -29,6 +29,21 @@ from vitruvian.posture.tasks import (
     SphereObstacle,
 )
 
-__all__ = ["PostureProblem", "PostureResult", "SolverOptions", "Status", "Reach", "Orientation",
-           "SphereObstacle", "CapsuleObstacle", "BoxObstacle", "PlaneObstacle", "Discomfort",
-           "JointDisplacement", "Effort", "DeltaPotentialEnergy", "Vision", "measure_values"]
+__all__ = [
+    "BoxObstacle",
+    "CapsuleObstacle",
+    "DeltaPotentialEnergy",
+    "Discomfort",
+    "Effort",
+    "JointDisplacement",
+    "Orientation",
+    "PlaneObstacle",
+    "PostureProblem",
+    "PostureResult",
+    "Reach",
+    "SolverOptions",
+    "SphereObstacle",
+    "Status",
+    "Vision",
+    "measure_values",
+]

@@ -114,7 +114,7 @@ class PostureProblem:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_file(cls, path: str | Path) -> "PostureProblem":
+    def from_file(cls, path: str | Path) -> PostureProblem:
         """A problem from a task file (YAML or JSON; see :mod:`vitruvian.posture.taskfile`)."""
         from vitruvian.posture.taskfile import load_task
 
@@ -156,7 +156,7 @@ class PostureProblem:
 
     def _moving_pairs(self, pairs: list[tuple[int, int]]) -> list[tuple[int, int]]:
         """Keep pairs whose relative position depends on a free DOF."""
-        free = set(int(i) for i in self.free_indices)
+        free = {int(i) for i in self.free_indices}
         keep = []
         for i, j in pairs:
             a = set(self.model.ancestors(self.model.segment(self.spheres[i].segment).parent_dof))
@@ -166,7 +166,7 @@ class PostureProblem:
         return keep
 
     def _moving_spheres(self) -> list[int]:
-        free = set(int(i) for i in self.free_indices)
+        free = {int(i) for i in self.free_indices}
         return [k for k, s in enumerate(self.spheres)
                 if set(self.model.ancestors(self.model.segment(s.segment).parent_dof)) & free]
 
@@ -470,7 +470,7 @@ class PostureProblem:
         errors = self._target_errors(x, p)
         worst = max(errors.values()) if errors else 0.0
         if worst > 1e-4:
-            text = (f"target out of reach: the closest posture leaves "
+            text = ("target out of reach: the closest posture leaves "
                     + ", ".join(f"{k} {v * 1000:.1f} mm" for k, v in errors.items())
                     + f" (main solve: {main_message})")
             return x, Status.INFEASIBLE, text, int(stats.get("iter_count", 0))

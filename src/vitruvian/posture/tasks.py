@@ -227,6 +227,15 @@ def obstacle_to_dict(obstacle: Obstacle) -> dict:
     return out
 
 
-__all__ = ["Reach", "Orientation", "SphereObstacle", "CapsuleObstacle", "BoxObstacle",
-           "PlaneObstacle", "Obstacle", "obstacle_from_dict", "obstacle_to_dict",
-           "perpendicular_basis"]
+__all__ = [
+    "BoxObstacle",
+    "CapsuleObstacle",
+    "Obstacle",
+    "Orientation",
+    "PlaneObstacle",
+    "Reach",
+    "SphereObstacle",
+    "obstacle_from_dict",
+    "obstacle_to_dict",
+    "perpendicular_basis",
+]

@@ -24,7 +24,7 @@ def _skimage():
     return marching_cubes
 
 
-def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = True
+def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False
                ) -> tuple[np.ndarray, np.ndarray]:
     """Marching-cubes surface of ``shape`` at grid spacing ``voxel`` [m].
 

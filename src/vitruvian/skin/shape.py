@@ -107,12 +107,23 @@ class Primitive:
     margin: float = 0.05           # box padding [m] beyond which the primitive is ignored
 
     def distance(self, p: np.ndarray) -> np.ndarray:
+        if p.dtype == np.float32:
+            if "_f32" not in self.params:
+                self.params["_f32"] = {k: (np.asarray(v, np.float32) if isinstance(v, np.ndarray)
+                                           else v) for k, v in self.params.items()}
+            prm = self.params["_f32"]
+        else:
+            prm = self.params
+        return self._distance(p, prm)
+
+    def _distance(self, p: np.ndarray, prm: dict) -> np.ndarray:
+        self_params = prm
         if self.kind == "cone":
-            return _round_cone(p, self.params["a"], self.params["b"], self.params["ra"],
-                               self.params["rb"])
+            return _round_cone(p, self_params["a"], self_params["b"], self_params["ra"],
+                               self_params["rb"])
         if self.kind == "ellipsoid":
-            return _ellipsoid(p, self.params["c"], self.params["R"], self.params["r"])
-        return _loft(p, self.params)
+            return _ellipsoid(p, self_params["c"], self_params["R"], self_params["r"])
+        return _loft(p, self_params)
 
 
 def _round_cone(p, a, b, r1, r2):
@@ -227,8 +238,8 @@ class BodyShape:
             if any(r.stop <= r.start for r in rng):
                 continue
             X, Y, Z = np.meshgrid(xs[rng[0]], ys[rng[1]], zs[rng[2]], indexing="ij")
-            pts = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
-            d = prim.distance(pts).reshape(X.shape)
+            pts = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]).astype(np.float32)
+            d = prim.distance(pts).reshape(X.shape).astype(np.float64)
             box = out[rng[0], rng[1], rng[2]]
             out[rng[0], rng[1], rng[2]] = d if first else smooth_union(box, d, prim.blend)
             first = False
@@ -378,12 +389,16 @@ def body_shape(model: Model) -> BodyShape:
     # Hands last: they blend with small radii.
     for side, sy in (("right", -1.0), ("left", 1.0)):
         _hand(model, side, sy, H, origin0, tip0, cone, ellipsoid)
-    max_blend = max(p.blend for p in prims)
-    for prim in prims:
+    # Padding: beyond it a primitive cannot change the smooth union near the surface, i.e.
+    # its value exceeds the largest blend radius of itself and of every later primitive
+    # (the ellipsoid distance is a bound that underestimates by up to r_max/r_min).
+    later = 0.0
+    for prim in reversed(prims):
+        later = max(later, prim.blend)
         stretch = 1.0
         if prim.kind == "ellipsoid":
             stretch = float(prim.params["r"].max() / prim.params["r"].min())
-        prim.margin = (max_blend + 0.01 * H) * stretch
+        prim.margin = (later + 0.006 * H) * stretch
     return BodyShape(prims, q_bind, Pb, H)
 
 

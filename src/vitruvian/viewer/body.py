@@ -35,31 +35,38 @@ class BodyMesh:
 
 
 def quaternions(R: np.ndarray) -> np.ndarray:
-    """wxyz unit quaternions of rotation matrices (..., 3, 3) (Shepperd's method)."""
+    """wxyz unit quaternions of rotation matrices (..., 3, 3) (vectorised Shepperd method)."""
     R = np.asarray(R, float)
     shape = R.shape[:-2]
-    R = R.reshape(-1, 3, 3)
-    q = np.empty((len(R), 4))
-    tr = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
-    for k in range(len(R)):
-        m = R[k]
-        if tr[k] > 0:
-            s = 2.0 * np.sqrt(tr[k] + 1.0)
-            q[k] = (0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
-                    (m[1, 0] - m[0, 1]) / s)
-        elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-            s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-            q[k] = ((m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s,
-                    (m[0, 2] + m[2, 0]) / s)
-        elif m[1, 1] > m[2, 2]:
-            s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-            q[k] = ((m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s,
-                    (m[1, 2] + m[2, 1]) / s)
+    m = R.reshape(-1, 3, 3)
+    m00, m11, m22 = m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]
+    tr = m00 + m11 + m22
+    cand = np.stack([tr, m00, m11, m22], axis=1)
+    case = np.argmax(cand, axis=1)
+    q = np.empty((len(m), 4))
+    for c in range(4):
+        sel = case == c
+        if not np.any(sel):
+            continue
+        a = m[sel]
+        if c == 0:
+            s = 2.0 * np.sqrt(np.maximum(tr[sel] + 1.0, 1e-12))
+            q[sel] = np.stack([0.25 * s, (a[:, 2, 1] - a[:, 1, 2]) / s,
+                               (a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 1, 0] - a[:, 0, 1]) / s], 1)
+        elif c == 1:
+            s = 2.0 * np.sqrt(np.maximum(1.0 + a[:, 0, 0] - a[:, 1, 1] - a[:, 2, 2], 1e-12))
+            q[sel] = np.stack([(a[:, 2, 1] - a[:, 1, 2]) / s, 0.25 * s,
+                               (a[:, 0, 1] + a[:, 1, 0]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s], 1)
+        elif c == 2:
+            s = 2.0 * np.sqrt(np.maximum(1.0 + a[:, 1, 1] - a[:, 0, 0] - a[:, 2, 2], 1e-12))
+            q[sel] = np.stack([(a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 0, 1] + a[:, 1, 0]) / s,
+                               0.25 * s, (a[:, 1, 2] + a[:, 2, 1]) / s], 1)
         else:
-            s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-            q[k] = ((m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s,
-                    0.25 * s)
+            s = 2.0 * np.sqrt(np.maximum(1.0 + a[:, 2, 2] - a[:, 0, 0] - a[:, 1, 1], 1e-12))
+            q[sel] = np.stack([(a[:, 1, 0] - a[:, 0, 1]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s,
+                               (a[:, 1, 2] + a[:, 2, 1]) / s, 0.25 * s], 1)
     q /= np.linalg.norm(q, axis=1, keepdims=True)
+    q *= np.where(q[:, :1] < 0, -1.0, 1.0)
     return q.reshape(*shape, 4)
 
 
@@ -176,13 +183,21 @@ def segment_discomfort(model: Model, q: np.ndarray) -> dict[str, float]:
     displacement = np.abs(q - model.neutral) / span
     penalty = np.asarray(joint_limit_penalty(model, q), float).ravel()
     level = np.clip(np.maximum(2.0 * displacement, penalty), 0.0, 1.0)
-    joint_of = [d.joint for d in model.dofs]
-    out = {}
-    for seg in model.segments:
-        joint = joint_of[seg.parent_dof]
-        members = [i for i, j in enumerate(joint_of) if j == joint]
-        out[seg.name] = float(level[members].max())
-    return out
+    return {seg.name: float(level[members].max())
+            for seg, members in zip(model.segments, _joint_members(model))}
+
+
+_MEMBERS: dict[int, list[np.ndarray]] = {}
+
+
+def _joint_members(model: Model) -> list[np.ndarray]:
+    """For each segment, the DOF indices of its proximal joint (cached per model)."""
+    key = id(model)
+    if key not in _MEMBERS:
+        joint_of = [d.joint for d in model.dofs]
+        _MEMBERS[key] = [np.array([i for i, j in enumerate(joint_of)
+                                   if j == joint_of[seg.parent_dof]]) for seg in model.segments]
+    return _MEMBERS[key]
 
 
 def heat_rgb(level: float) -> tuple[int, int, int]:
@@ -192,6 +207,31 @@ def heat_rgb(level: float) -> tuple[int, int, int]:
     i = min(int(t), 1)
     c = stops[i] + (stops[i + 1] - stops[i]) * (t - i)
     return tuple(int(round(x)) for x in c)
+
+
+def _set_bones(handle: Any, bones: np.ndarray, wxyz: np.ndarray, position: np.ndarray) -> None:
+    """Send the poses of a skinned mesh's bones. viser's per-bone setters cost ~30 µs each
+    (a comparison per call); this sends the same messages directly, falling back to the
+    public setters if viser's internals change."""
+    try:
+        from viser import _messages
+
+        queue = handle.bones[0]._impl.mesh_impl.api._queue_scene_message
+        for slot, b in enumerate(bones):
+            impl = handle.bones[slot]._impl
+            w, p = wxyz[b], position[b]
+            if not (np.array_equal(impl.wxyz, w)):
+                impl.wxyz[:] = w
+                queue(_messages.SetBoneOrientationMessage(impl.name, impl.bone_index,
+                                                          tuple(float(x) for x in w)))
+            if not (np.array_equal(impl.position, p)):
+                impl.position[:] = p
+                queue(_messages.SetBonePositionMessage(impl.name, impl.bone_index,
+                                                       tuple(float(x) for x in p)))
+    except (AttributeError, ImportError, TypeError, IndexError):
+        for slot, b in enumerate(bones):
+            handle.bones[slot].wxyz = wxyz[b]
+            handle.bones[slot].position = position[b]
 
 
 class BodyView:
@@ -233,7 +273,9 @@ class BodyView:
             used = np.unique(faces)
             remap = np.full(len(mesh.vertices), -1)
             remap[used] = np.arange(len(used))
-            joints, weights = mesh.joints[used], mesh.weights[used]
+            joints, weights = mesh.joints[used], np.array(mesh.weights[used], float)
+            weights[weights < 0.06] = 0.0            # fewer bones per region to update
+            weights /= weights.sum(axis=1, keepdims=True)
             bones = np.unique(joints[weights > 0])
             local = np.zeros((len(used), len(bones)))
             bone_slot = {b: i for i, b in enumerate(bones)}
@@ -299,10 +341,7 @@ class BodyView:
                 region_level[r] = max(region_level.get(r, 0.0), level)
         with self.server.atomic():
             for handle, bones, region in self._handles:
-                for slot, b in enumerate(bones):
-                    bone = handle.bones[slot]
-                    bone.wxyz = wxyz[b]
-                    bone.position = position[b]
+                _set_bones(handle, bones, wxyz, position)
                 if colours is not None and self.style != "wireframe":
                     rgb = heat_rgb(region_level.get(region, 0.0))
                     base = np.array(self._base_rgb(), float)
@@ -330,8 +369,7 @@ class BodyView:
             self._skeleton.remove()
             self._skeleton = None
         if self._show_landmarks:
-            lm = np.asarray(landmark_positions(model, q), float)
-            lm = lm.reshape(-1, 3) if lm.shape[-1] == 3 else lm.T
+            lm = np.stack([np.asarray(p, float) for p in landmark_positions(model, q).values()])
             if self._landmarks is None:
                 self._landmarks = self.server.scene.add_point_cloud(
                     f"{self.name}/landmarks", lm.astype(np.float32),

@@ -1,0 +1,23 @@
+"""Motion prediction (seed §4–5): B-spline joint trajectories along a minimum-jerk
+end-effector path (kinematic), or minimising joint torques (dynamic), one NLP per motion.
+
+>>> import vitruvian as vt
+>>> from vitruvian.motion import MotionProblem
+>>> model = vt.Model.from_anthropometry()
+>>> problem = MotionProblem(model, [vt.posture.Reach("right_index_tip")], free=["spine", "right_arm"],
+...                         time_steps=11)
+>>> result = problem.solve(targets={"right_index_tip": (0.45, -0.25, 1.2)})
+>>> result.status.value, float(result.path_errors["right_index_tip"].max()) < 1e-3
+('converged', True)
+"""
+
+from vitruvian.motion.bspline import BSplineBasis, clamped_uniform_knots, cox_de_boor
+from vitruvian.motion.files import MotionData, motion_to_dict, read_motion, write_motion
+from vitruvian.motion.objectives import TorqueEffort
+from vitruvian.motion.path import MinimumJerkPath, minimum_jerk_profile
+from vitruvian.motion.problem import MotionProblem, frame_measures
+from vitruvian.motion.result import MotionOptions, MotionResult
+
+__all__ = ["MotionProblem", "MotionResult", "MotionOptions", "TorqueEffort", "BSplineBasis",
+           "clamped_uniform_knots", "cox_de_boor", "MinimumJerkPath", "minimum_jerk_profile",
+           "frame_measures", "MotionData", "read_motion", "write_motion", "motion_to_dict"]

@@ -1,0 +1,639 @@
+r"""MotionProblem: a whole motion as one NLP over B-spline control points (seed Eq. 8).
+
+.. code-block:: text
+
+   find        P_k^i   (free DOFs i, control points k not fixed by the boundary conditions)
+   minimise    S · [ Σ_m w_m (1/ts) Σ_j f_m(q(t_j))  +  w_τ ∫ Σ_i τ_i(t)² dt ]
+   subject to  ‖x_e(q(t_j)) − x_e^path(t_j)‖² / ε² ≤ 1          every end-effector, j = 2..ts
+               q^L ≤ P_k^i ≤ q^U                                  (convex hull: holds at all t)
+               clearance(body sphere, obstacle) ≥ 0, self-collision   at every step
+               |τ_i(t_j)| ≤ τ_i^max;  ZMP(t_j) inside the feet's support polygon, f_z > 0
+               feet within ε_foot of where they stand (when the legs move)
+
+with ``q(t) = N(t/T) P`` (:class:`~vitruvian.motion.bspline.BSplineBasis`), ``P_1`` the start
+posture, ``P_2 = P_1`` and ``P_bc = P_{bc−1}`` for rest at both ends. Every quantity at the time
+steps is linear in the design variables through constant basis matrices, so the NLP is built
+once; the paths (targets, via points) and the objective scale S are parameters.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import casadi
+import numpy as np
+
+from vitruvian import measures
+from vitruvian.dynamics.balance import polygon_halfplanes, support_polygon
+from vitruvian.dynamics.loads import Load, load_segment
+from vitruvian.dynamics.rnea import GRAVITY, rnea
+from vitruvian.errors import NotConverged, ProblemError, UnknownNameError
+from vitruvian.kinematics import Kinematics
+from vitruvian.model import Model, State
+from vitruvian.motion.bspline import BSplineBasis
+from vitruvian.motion.objectives import TorqueEffort
+from vitruvian.motion.path import MinimumJerkPath
+from vitruvian.motion.result import MotionOptions, MotionResult
+from vitruvian.posture.objectives import Discomfort, _Objective
+from vitruvian.posture.result import IPOPT_STATUS, Status
+from vitruvian.posture.spheres import body_spheres, collision_pairs
+from vitruvian.posture.tasks import Obstacle, Reach, _vector3
+
+DEFAULT_TORQUE_LIMIT = 100.0   # [N·m] normaliser for DOFs without a strength limit (DEFAULT)
+FOOT_POINTS = ("heel", "toe_tip", "ankle")
+
+
+def _check_positive(value: Any, what: str, unit: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) \
+            or value <= 0:
+        raise ProblemError(f"{what} must be a positive number [{unit}]; got {value!r}.")
+    return float(value)
+
+
+class MotionProblem:
+    """Kinematic or dynamic motion prediction (seed §4–5; motion.md).
+
+    Args:
+        model: The human model.
+        tasks: :class:`~vitruvian.posture.Reach` end-effectors (several: both hands on a box);
+            each follows a minimum-jerk path from where the start posture puts it to its
+            target, optionally through ``via`` points.
+        objectives: Posture measures (averaged over the steps) and/or :class:`TorqueEffort`.
+        free: DOF groups or DOF names that move (default spine and right arm).
+        fixed: ``{dof: value}`` held fixed [rad or m].
+        initial: Start posture (State, (n_dof,) array or posture-file path); default neutral.
+        duration: T [s], > 0.
+        time_steps: ts ≥ 3 (DEFAULT 43, the seed's example).
+        control_points: bc per DOF (DEFAULT 8, motion.md §2).
+        targets: ``{key: (x, y, z)}`` end positions [m] (may be given to ``solve`` instead).
+        via: ``{key: [(x, y, z), ...]}`` via points [m].
+        path_tolerance: ε [m]: largest distance from the path at a step (DEFAULT 0.5 mm).
+        rest_start, rest_end: Zero joint velocity at the start / end (keyword-only).
+        obstacles: Environment obstacles kept clear of the body spheres at every step.
+        self_collision: Keep the body's own spheres apart at every step.
+        loads: External loads (:class:`~vitruvian.dynamics.PointMass`, ...).
+        torque_limits: ``{dof: τ_max}`` [N·m]: constraints ``|τ| ≤ τ_max`` at every step.
+        balance: Keep the ZMP inside the support polygon of the feet (shrunk by
+            ``zmp_margin`` [m]) with f_z > 0, at every step.
+        feet_tolerance: When a leg or pelvis DOF is free, the heel, toe tip and ankle of both
+            feet stay within this distance [m] of where they start (DEFAULT 5 mm), and the
+            ground reaction is shared between the feet (ZMP-based split) for the joint torques.
+        gravity: [m/s²] along −z.
+        look_at: Vision target [m] (default the first target).
+    """
+
+    def __init__(self, model: Model, tasks: Sequence[Reach] = (),
+                 objectives: Sequence[_Objective | TorqueEffort] = (Discomfort(),), *,
+                 free: Sequence[str] | None = ("spine", "right_arm"),
+                 fixed: Mapping[str, float] | None = None, initial: Any = None,
+                 duration: float = 1.0, time_steps: int = 43, control_points: int = 8,
+                 targets: Mapping[str, Any] | None = None,
+                 via: Mapping[str, Sequence[Any]] | None = None,
+                 path_tolerance: float = 5e-4, rest_start: bool = True, rest_end: bool = True,
+                 obstacles: Sequence[Obstacle] = (), self_collision: bool = False,
+                 loads: Sequence[Load] = (), torque_limits: Mapping[str, float] | None = None,
+                 balance: bool = False, zmp_margin: float = 0.0,
+                 feet_tolerance: float = 5e-3, gravity: float = GRAVITY,
+                 look_at: Any = None) -> None:
+        self.model = model
+        self.duration = _check_positive(duration, "duration", "s")
+        if isinstance(time_steps, bool) or not isinstance(time_steps, int) or time_steps < 3:
+            raise ProblemError(f"time_steps must be a whole number ≥ 3; got {time_steps!r}.")
+        self.time_steps = time_steps
+        self.basis = BSplineBasis(control_points)
+        if self.basis.n_control < 4 + int(rest_start) + int(rest_end) - 2:
+            raise ProblemError("too few control points for the boundary conditions.")
+        self.path_tolerance = _check_positive(path_tolerance, "path_tolerance", "m")
+        self.feet_tolerance = _check_positive(feet_tolerance, "feet_tolerance", "m")
+        self.rest_start, self.rest_end = bool(rest_start), bool(rest_end)
+        self.gravity = float(gravity)
+        self.reaches = tuple(tasks)
+        kin_names = set(model.landmark_names) | set(model.segment_names)
+        for task in self.reaches:
+            if not isinstance(task, Reach):
+                raise ProblemError(f"motion tasks are Reach tasks; got {task!r}.")
+            if task.point not in kin_names:
+                raise UnknownNameError("landmark", task.point, model.landmark_names,
+                                       where="motion task")
+        keys = [t.key for t in self.reaches]
+        if len(set(keys)) != len(keys):
+            raise ProblemError(f"two tasks share a key: {keys}; give each a distinct 'key'.")
+        self.objectives = tuple(objectives)
+        if not self.objectives:
+            raise ProblemError("a motion problem needs at least one objective, e.g. "
+                               "Discomfort() or TorqueEffort().")
+        names = [o.name for o in self.objectives]
+        if len(set(names)) != len(names):
+            raise ProblemError(f"each objective may appear once; got {names}.")
+        self.obstacles = tuple(obstacles)
+        self.self_collision = bool(self_collision)
+        self.loads = tuple(loads)
+        for load in self.loads:
+            load_segment(model, load)      # validates names
+        self.q_initial = self._initial_vector(initial)
+        fixed = dict(fixed or {})
+        fixed_state = model.state_from_joints(fixed, where="fixed")
+        free_idx = model.group_indices(free) if free is not None else np.arange(model.n_dof)
+        fixed_idx = np.array([model.dof_index(n) for n in fixed], dtype=int)
+        self.free_indices = np.setdiff1d(free_idx, fixed_idx)
+        if len(self.free_indices) == 0:
+            raise ProblemError("no DOF is free: give 'free' groups that are not all fixed.")
+        self.q_initial[fixed_idx] = fixed_state.q[fixed_idx]
+        outside = [model.dofs[i].name for i in range(model.n_dof)
+                   if not model.lower[i] - 1e-9 <= self.q_initial[i] <= model.upper[i] + 1e-9]
+        if outside:
+            raise ProblemError(f"the start posture is outside the joint limits at {outside[:3]}; "
+                               f"clamp it first.")
+        self.torque_limits = {}
+        for name, value in (torque_limits or {}).items():
+            model.dof_index(name)
+            self.torque_limits[name] = _check_positive(value, f"torque limit of {name!r}", "N·m")
+        self.balance = bool(balance)
+        self.zmp_margin = float(zmp_margin)
+        legs = set(model.group_indices(["pelvis", "right_leg", "left_leg"]).tolist())
+        self.feet_supported = bool(legs & set(self.free_indices.tolist()))
+        self.dynamic = any(isinstance(o, TorqueEffort) for o in self.objectives) or \
+            bool(self.torque_limits) or self.balance
+        # Start positions of the end-effectors and of the feet.
+        kin0 = Kinematics(model, self.q_initial)
+        self.start_positions = {r.key: np.asarray(r.position(kin0), dtype=float)
+                                for r in self.reaches}
+        self.default_targets = {}
+        for key, value in (targets or {}).items():
+            if key not in keys:
+                raise UnknownNameError("target", key, keys)
+            self.default_targets[key] = np.array(_vector3(value, f"target for {key!r}"))
+        self.via = {}
+        for key, points in (via or {}).items():
+            if key not in keys:
+                raise UnknownNameError("target", key, keys, where="via points")
+            self.via[key] = [np.array(_vector3(v, f"via point of {key!r}")) for v in points]
+        self.look_at = None if look_at is None else np.array(_vector3(look_at, "look_at"))
+        self.feet_start = {f"{side}_{pt}": np.asarray(kin0.position(f"{side}_{pt}"), dtype=float)
+                           for side in ("right", "left") for pt in FOOT_POINTS}
+        self.support = support_polygon(model, self.q_initial) if (
+            self.balance or self.feet_supported) else None
+        # Time grid (normalised) and basis matrices mapping the design variables to q, q', q''.
+        self.s = np.linspace(0.0, 1.0, time_steps)
+        self.times = self.s * self.duration
+        self._layout()
+        self._solver: Any = None
+        self._compiled = False
+        self._step_fn: Any = None
+        self._build()
+
+    # ------------------------------------------------------------------ construction helpers
+    def _initial_vector(self, initial: Any) -> np.ndarray:
+        if initial is None:
+            return np.array(self.model.neutral)
+        if isinstance(initial, State):
+            return np.array(initial.q)
+        if isinstance(initial, (str, Path)):
+            from vitruvian.io import read_posture
+
+            return np.array(read_posture(self.model, initial).q)
+        if hasattr(initial, "state") and isinstance(initial.state, State):   # a PostureResult
+            return np.array(initial.state.q)
+        q = np.asarray(initial, dtype=float)
+        if q.shape != (self.model.n_dof,):
+            raise ProblemError(f"initial posture has shape {q.shape}; expected "
+                               f"({self.model.n_dof},).")
+        return q
+
+    def _layout(self) -> None:
+        """Which control-point rows are variables; P = S X + P0 (rows = control points)."""
+        bc = self.basis.n_control
+        first = 2 if self.rest_start else 1
+        last = bc - 2 if self.rest_end else bc - 1      # last variable row
+        rows = list(range(first, last + 1))
+        S = np.zeros((bc, len(rows)))
+        for c, r in enumerate(rows):
+            S[r, c] = 1.0
+        if self.rest_end:
+            S[bc - 1, len(rows) - 1] = 1.0
+        fixed_rows = np.zeros(bc)
+        fixed_rows[0] = 1.0
+        if self.rest_start:
+            fixed_rows[1] = 1.0
+        self._S = S
+        self._fixed_rows = fixed_rows                     # P0 = fixed_rows ⊗ q0
+        self.n_rows = len(rows)
+        T = self.duration
+        self._N = [self.basis.matrix(self.s, d) / T**d for d in range(3)]
+        self._NS = [N @ S for N in self._N]
+        self._N0 = [N @ fixed_rows for N in self._N]      # (ts,) weights of q0
+
+    @property
+    def n_free(self) -> int:
+        return len(self.free_indices)
+
+    @property
+    def n_variables(self) -> int:
+        return self.n_rows * self.n_free
+
+    def control_points(self, x: np.ndarray) -> np.ndarray:
+        """All control points (bc, n_dof) [rad] for design variables ``x``."""
+        X = np.reshape(x, (self.n_rows, self.n_free), order="F")
+        P = np.tile(self.q_initial, (self.basis.n_control, 1))
+        P[:, self.free_indices] = self._S @ X + np.outer(self._fixed_rows,
+                                                         self.q_initial[self.free_indices])
+        return P
+
+    def _torque_normaliser(self) -> np.ndarray:
+        names = self.model.dof_names
+        return np.array([self.torque_limits.get(names[int(i)], DEFAULT_TORQUE_LIMIT)
+                         for i in self.free_indices])
+
+    def _full(self, values: Any) -> Any:
+        """A CasADi column of all DOFs: free entries from ``values``, the rest constant."""
+        q = casadi.SX(casadi.DM(self.q_initial))
+        for k, i in enumerate(self.free_indices):
+            q[int(i)] = values[k]
+        return q
+
+    def _full_rate(self, values: Any) -> Any:
+        q = casadi.SX.zeros(self.model.n_dof, 1)
+        for k, i in enumerate(self.free_indices):
+            q[int(i)] = values[k]
+        return q
+
+    def _dynamics(self, q: Any, dq: Any, ddq: Any, kin: Kinematics) -> tuple[Any, Any, Any]:
+        """Torques (with the feet carrying the ground reaction when the legs move), ground
+        force and moment about the origin (what the floor must supply)."""
+        model = self.model
+        result = rnea(model, q, dq, ddq, loads=self.loads, gravity=self.gravity,
+                      kinematics=kin)
+        tau, f, n = result.tau, result.root_force, result.root_moment
+        if self.feet_supported:
+            tau = self._feet_correction(tau, f, n, kin)
+        return tau, f, n
+
+    def _feet_correction(self, tau: Any, f: Any, n: Any, kin: Kinematics) -> Any:
+        """Apply the ground wrench at the feet, split by the ZMP's position between the ankles
+        (DEFAULT linear split, clipped to [0, 1]); the root residual becomes zero."""
+        model = self.model
+        symbolic = not isinstance(tau, np.ndarray)
+        right = self.feet_start["right_ankle"][:2]
+        left = self.feet_start["left_ankle"][:2]
+        axis = right - left
+        zx = -n[1] / f[2]
+        zy = n[0] / f[2]
+        share = ((zx - left[0]) * axis[0] + (zy - left[1]) * axis[1]) / float(axis @ axis)
+        if symbolic:
+            share = casadi.fmin(casadi.fmax(share, 0.0), 1.0)
+        else:
+            share = np.clip(share, 0.0, 1.0)
+        prismatic = model._index["prismatic"]
+        for side, weight in (("right", share), ("left", 1.0 - share)):
+            foot = model.segment(f"{side}_foot")
+            for i in model.ancestors(foot.parent_dof):
+                P = kin.axis_frame(i)
+                z = P[:3, 2] if symbolic else P[..., :3, 2]
+                a = P[:3, 3] if symbolic else P[..., :3, 3]
+                if prismatic[i]:
+                    corr = _dot(z, f)
+                else:
+                    corr = _dot(z, n - _cross(a, f))
+                if symbolic:
+                    tau[i] = tau[i] - weight * corr
+                else:
+                    tau[..., i] = tau[..., i] - weight * corr
+        return tau
+
+    # ------------------------------------------------------------------ the NLP
+    def _build(self) -> None:
+        model = self.model
+        nf, ts = self.n_free, self.time_steps
+        x = casadi.SX.sym("P", self.n_variables)
+        X = casadi.reshape(x, self.n_rows, nf)
+        n_reach = len(self.reaches)
+        p_path = casadi.SX.sym("path", 3 * n_reach * ts)
+        p_scale = casadi.SX.sym("scale")
+        p_look = casadi.SX.sym("look_at", 3)
+        q0 = casadi.DM(self.q_initial[self.free_indices]).T     # 1 × nf
+        Qs = [casadi.mtimes(casadi.DM(NS), X) + casadi.mtimes(casadi.DM(N0), q0)
+              for NS, N0 in zip(self._NS, self._N0)]
+        terms = {o.name: casadi.SX(0) for o in self.objectives}
+        trapezoid = np.full(ts, 1.0 / (ts - 1)) * self.duration
+        trapezoid[[0, -1]] *= 0.5
+        normaliser = self._torque_normaliser()
+        g, lbg, ubg, kinds = [], [], [], []
+
+        def add(kind: str, step: int, expr: Any, lower: float, upper: float) -> None:
+            size = int(expr.numel())
+            g.append(expr)
+            lbg.extend([lower] * size)
+            ubg.extend([upper] * size)
+            kinds.extend([(kind, step)] * size)
+
+        spheres = body_spheres(model) if (self.obstacles or self.self_collision) else []
+        pairs = collision_pairs(model, spheres) if self.self_collision else []
+        free = set(int(i) for i in self.free_indices)
+
+        def moves(k: int) -> set[int]:
+            return set(model.ancestors(model.segment(spheres[k].segment).parent_dof)) & free
+
+        pairs = [(i, j) for i, j in pairs if moves(i) ^ moves(j) or
+                 (moves(i) and moves(j) and moves(i) != moves(j))]
+        moving = [k for k in range(len(spheres)) if moves(k)]
+        if self.balance:
+            A, b = polygon_halfplanes(self.support, self.zmp_margin)
+        weight_total = model.total_mass * max(self.gravity, 1.0) + \
+            sum(getattr(ld, "mass", 0.0) for ld in self.loads) * max(self.gravity, 1.0)
+        tau_steps = []
+        for j in range(ts):
+            q = self._full(Qs[0][j, :].T)
+            kin = Kinematics(model, q)
+            for o in self.objectives:
+                if isinstance(o, _Objective):
+                    terms[o.name] += o.value(model, q, dofs=self.free_indices,
+                                             q_initial=casadi.DM(self.q_initial),
+                                             look_at=p_look) / ts
+            if self.dynamic:
+                dq, ddq = self._full_rate(Qs[1][j, :].T), self._full_rate(Qs[2][j, :].T)
+                tau, f, n = self._dynamics(q, dq, ddq, kin)
+                tau_free = casadi.vertcat(*[tau[int(i)] for i in self.free_indices])
+                tau_steps.append(tau_free)
+                for o in self.objectives:
+                    if isinstance(o, TorqueEffort):
+                        t_ = tau_free / casadi.DM(normaliser) if o.normalised else tau_free
+                        terms[o.name] += trapezoid[j] * casadi.sumsqr(t_)
+                if self.torque_limits:
+                    limited = [(k, self.torque_limits[model.dofs[int(i)].name])
+                               for k, i in enumerate(self.free_indices)
+                               if model.dofs[int(i)].name in self.torque_limits]
+                    add("torque", j, casadi.vertcat(*[tau_free[k] / lim for k, lim in limited]),
+                        -1.0, 1.0)
+                if self.balance:
+                    # A·zmp ≤ b  ⇔  A·(−n_y, n_x) − b f_z ≤ 0 for f_z > 0 (scaled by the weight)
+                    rows = [(A[k, 0] * -n[1] + A[k, 1] * n[0] - b[k] * f[2]) / weight_total
+                            for k in range(len(b))]
+                    add("zmp", j, casadi.vertcat(*rows), -casadi.inf, 0.0)
+                    add("vertical_force", j, f[2] / weight_total, 0.05, casadi.inf)
+            if j == 0 and self.rest_start and not self.dynamic:
+                continue          # q(0) is the given start posture: nothing to constrain
+            if j == 0:
+                continue
+            for r, reach in enumerate(self.reaches):
+                e = reach.position(kin) - p_path[3 * (r * ts + j):3 * (r * ts + j) + 3]
+                add(f"path:{reach.key}", j, casadi.sumsqr(e) / self.path_tolerance**2,
+                    -casadi.inf, 1.0)
+            if self.feet_supported:
+                for name, start in self.feet_start.items():
+                    e = kin.position(name) - casadi.DM(start)
+                    add("feet", j, casadi.sumsqr(e) / self.feet_tolerance**2, -casadi.inf, 1.0)
+            if moving:
+                centres = {k: kin.position(spheres[k].segment, spheres[k].offset)
+                           for k in set(moving) | {i for pr in pairs for i in pr}}
+                for obstacle in self.obstacles:
+                    add("obstacle", j, casadi.vertcat(*[
+                        obstacle.clearance(centres[k], spheres[k].radius) for k in moving]),
+                        0.0, casadi.inf)
+                if pairs:
+                    add("self_collision", j, casadi.vertcat(*[
+                        casadi.sumsqr(centres[a] - centres[c]) - (spheres[a].radius +
+                                                                  spheres[c].radius) ** 2
+                        for a, c in pairs]), 0.0, casadi.inf)
+        weighted = [o.weight * terms[o.name] for o in self.objectives]
+        objective = sum(weighted[1:], weighted[0])
+        p = casadi.vertcat(p_path, p_scale, p_look)
+        g_all = casadi.vertcat(*g) if g else casadi.SX(0, 1)
+        self._nlp = {"x": x, "p": p, "f": p_scale * objective, "g": g_all}
+        self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+        self._kinds = kinds
+        lower = model.lower[self.free_indices]
+        upper = model.upper[self.free_indices]
+        self._lbx = np.repeat(lower, self.n_rows)      # column-major: DOF-major blocks
+        self._ubx = np.repeat(upper, self.n_rows)
+        self._terms_fn = casadi.Function("vt_motion_terms", [x, p],
+                                         [casadi.vertcat(*weighted), g_all])
+        # Per-step helpers: end-effector positions and Jacobians (initial guess).
+        qf = casadi.SX.sym("q_free", nf)
+        kin = Kinematics(model, self._full(qf))
+        pos = casadi.vertcat(*[r.position(kin) for r in self.reaches]) if self.reaches else \
+            casadi.SX(0, 1)
+        from vitruvian._codegen import native_function
+
+        self._track = native_function(casadi.Function(
+            "vt_motion_track", [qf], [pos, casadi.jacobian(pos, qf)]), optimisation="-O1")
+
+    # ------------------------------------------------------------------ solving
+    def paths(self, targets: Mapping[str, Any] | None = None) -> dict[str, MinimumJerkPath]:
+        """The end-effector paths for these targets (validated)."""
+        values = dict(self.default_targets)
+        keys = [r.key for r in self.reaches]
+        for key, value in (targets or {}).items():
+            if key not in keys:
+                raise UnknownNameError("target", key, keys)
+            values[key] = np.array(_vector3(value, f"target for {key!r}"))
+        missing = [k for k in keys if k not in values]
+        if missing:
+            raise ProblemError(f"no target position given for {missing}; pass "
+                               f"solve(targets={{{missing[0]!r}: (x, y, z)}}) in metres.")
+        return {k: MinimumJerkPath.between(self.start_positions[k], values[k],
+                                           self.via.get(k, ())) for k in keys}
+
+    def _parameters(self, paths: Mapping[str, MinimumJerkPath], scale: float) -> np.ndarray:
+        blocks = [paths[r.key].evaluate(self.s).ravel() for r in self.reaches]
+        look = self.look_at if self.look_at is not None else (
+            paths[self.reaches[0].key].points[-1] if self.reaches else np.array([1.0, 0, 1.6]))
+        return np.concatenate(blocks + [[scale], look])
+
+    def _ipopt(self, options: MotionOptions) -> Any:
+        key = (options.max_iterations, options.tolerance, options.constraint_tolerance,
+               options.hessian, options.compile, options.print_level,
+               tuple(sorted(options.extra.items())))
+        if self._solver is None or self._solver[0] != key:
+            from vitruvian.motion._solver import ipopt_solver
+
+            hessian = options.hessian
+            if hessian == "auto":
+                hessian = "limited-memory" if self.dynamic and self.n_variables > 150 else \
+                    "exact"
+            opts = {"ipopt.print_level": options.print_level, "print_time": False,
+                    "ipopt.sb": "yes", "ipopt.max_iter": options.max_iterations,
+                    "ipopt.tol": options.tolerance,
+                    "ipopt.acceptable_tol": max(options.tolerance * 100, 1e-4),
+                    "ipopt.constr_viol_tol": options.constraint_tolerance,
+                    "ipopt.mu_strategy": "adaptive", "error_on_fail": False,
+                    "ipopt.hessian_approximation": hessian}
+            opts.update({f"ipopt.{k}": v for k, v in options.extra.items()})
+            solver, compiled = ipopt_solver(f"vt_motion_{id(self) % 100000}", self._nlp, opts,
+                                            compile=options.compile)
+            self._solver = (key, solver)
+            self._compiled = compiled
+        return self._solver[1]
+
+    def initial_guess(self, paths: Mapping[str, MinimumJerkPath]) -> np.ndarray:
+        """Design variables that track the paths by damped least-squares IK from the start
+        posture, fitted by the splines (least squares) and clipped to the limits."""
+        nf, ts = self.n_free, self.time_steps
+        lower = self.model.lower[self.free_indices]
+        upper = self.model.upper[self.free_indices]
+        q = self.q_initial[self.free_indices].copy()
+        targets = np.hstack([paths[r.key].evaluate(self.s) for r in self.reaches]) if \
+            self.reaches else np.zeros((ts, 0))
+        Q = np.empty((ts, nf))
+        Q[0] = q
+        span = upper - lower
+        for j in range(1, ts):
+            for _ in range(2):
+                pos, J = self._track(q)
+                e = targets[j] - pos.ravel()
+                Jw = J * span                       # scale columns by the joint ranges
+                step = Jw.T @ np.linalg.solve(Jw @ Jw.T + 1e-4 * np.eye(len(e)), e)
+                q = np.clip(q + span * step, lower, upper)
+            Q[j] = q
+        rhs = Q - np.outer(self._N[0] @ self._fixed_rows, self.q_initial[self.free_indices])
+        X, *_ = np.linalg.lstsq(self._N[0] @ self._S, rhs, rcond=None)
+        x = np.ravel(X, order="F")
+        return np.clip(x, self._lbx, self._ubx)
+
+    def solve(self, targets: Mapping[str, Any] | None = None, *,
+              options: MotionOptions | None = None, initial_guess: Any = None,
+              allow_failure: bool = False) -> MotionResult:
+        """Predict the motion to these targets.
+
+        Args:
+            targets: ``{key: (x, y, z)}`` [m]; defaults from the problem.
+            options: :class:`MotionOptions`.
+            initial_guess: Design variables (``n_variables``,) or a previous
+                :class:`MotionResult`; default an IK track of the paths.
+            allow_failure: Return a non-converged result instead of raising.
+
+        Raises:
+            NotConverged: the motion could not be found; the message lists the time steps
+                whose path (or other) constraints are not met, ``.result`` holds the motion.
+        """
+        options = options or MotionOptions()
+        started = time.perf_counter()
+        paths = self.paths(targets)
+        if initial_guess is None:
+            x0 = self.initial_guess(paths)
+        elif isinstance(initial_guess, MotionResult):
+            P = initial_guess.control_points[:, self.free_indices]
+            rows = [r for r in range(self.basis.n_control) if self._S[r].any()]
+            x0 = np.ravel(P[sorted(set(rows))][:self.n_rows], order="F")
+        else:
+            x0 = np.asarray(initial_guess, dtype=float)
+            if x0.shape != (self.n_variables,):
+                raise ProblemError(f"initial_guess has shape {x0.shape}; expected "
+                                   f"({self.n_variables},).")
+        x0 = np.clip(x0, self._lbx, self._ubx)
+        p = self._parameters(paths, 1.0)
+        f0 = float(np.sum(self._terms_fn(x0, p)[0].full()))
+        p[-4] = 1.0 / max(abs(f0), 1e-12)
+        solver = self._ipopt(options)
+        out = solver(x0=x0, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+        stats = solver.stats()
+        x = np.clip(out["x"].full().ravel(), self._lbx, self._ubx)
+        message = str(stats.get("return_status", "unknown"))
+        status = IPOPT_STATUS.get(message, Status.FAILED)
+        result = self._result(x, p, paths, status, int(stats.get("iter_count", 0)),
+                              started, message)
+        if not result.status.ok and not allow_failure:
+            raise NotConverged(self.failure_text(result), result)
+        return result
+
+    def failure_text(self, result: MotionResult) -> str:
+        """A one-line explanation naming the time steps that cannot be met."""
+        parts = []
+        for key, steps in result.infeasible_steps.items():
+            shown = ", ".join(str(s) for s in steps[:12]) + (" ..." if len(steps) > 12 else "")
+            worst = float(np.max(result.path_errors[key])) if key in result.path_errors else 0.0
+            if key.startswith("path:"):
+                name = key[5:]
+                worst = float(np.max(result.path_errors[name]))
+                parts.append(f"the path of {name!r} cannot be met at time steps {shown} of "
+                             f"{self.time_steps} (worst {worst * 1000:.1f} mm off)")
+            else:
+                parts.append(f"{key} constraints violated at time steps {shown}")
+        detail = "; ".join(parts) if parts else result.message
+        return f"motion {result.status.value} ({result.message}): {detail}"
+
+    def _step_function(self) -> Any:
+        """Compiled per-step report: torques and ground wrench from (q, dq, ddq)."""
+        if self._step_fn is None:
+            from vitruvian._codegen import native_function
+
+            n = self.model.n_dof
+            q, dq, ddq = (casadi.SX.sym(name, n) for name in ("q", "dq", "ddq"))
+            kin = Kinematics(self.model, q)
+            tau, f, m = self._dynamics(q, dq, ddq, kin)
+            self._step_fn = native_function(casadi.Function(
+                f"vt_motion_step_{id(self) % 100000}", [q, dq, ddq], [tau, f, m]),
+                optimisation="-O1")
+        return self._step_fn
+
+    def torques(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """Joint torques (ts, n_dof) [N·m] of a motion with this problem's loads and support."""
+        q, dq, ddq = (np.atleast_2d(v) for v in (q, dq, ddq))
+        kin = Kinematics(self.model, q)
+        tau, _, _ = self._dynamics(q, dq, ddq, kin)
+        return np.asarray(tau)
+
+    def _result(self, x: np.ndarray, p: np.ndarray, paths: Mapping[str, MinimumJerkPath],
+                status: Status, iterations: int, started: float, message: str) -> MotionResult:
+        model = self.model
+        P = self.control_points(x)
+        q, dq, ddq = (N @ P for N in self._N)
+        terms, g = (v.full().ravel() for v in self._terms_fn(x, p))
+        # Path errors (numerically, all steps).
+        kin = Kinematics(model, q)
+        errors = {r.key: np.linalg.norm(np.asarray(r.position(kin)) -
+                                        paths[r.key].evaluate(self.s), axis=-1)
+                  for r in self.reaches}
+        violation = np.maximum(self._lbg - g, g - self._ubg) if g.size else np.zeros(0)
+        bad: dict[str, list[int]] = {}
+        for k in np.flatnonzero(violation > 1e-3):
+            kind, step = self._kinds[k]
+            bad.setdefault(kind, [])
+            if step not in bad[kind]:
+                bad[kind].append(int(step))
+        max_violation = float(np.max(violation, initial=0.0))
+        if status.ok and max_violation > 1e-3:
+            status = Status.FAILED
+            message += f" (constraint violation {max_violation:.3g})"
+        if not status.ok and any(k.startswith("path:") for k in bad):
+            status = Status.INFEASIBLE
+        tau = self.torques(q, dq, ddq)
+        unweighted = {o.name: float(v) for o, v in zip(self.objectives, terms)}
+        return MotionResult(
+            status=status, times=self.times, q=q, dq=dq, ddq=ddq, control_points=P,
+            duration=self.duration, basis=self.basis, dof_names=model.dof_names, tau=tau,
+            path_errors=errors, objective=float(np.sum(terms)), costs=unweighted,
+            max_violation=max_violation, infeasible_steps=bad if not status.ok else {},
+            iterations=iterations, wall_time=time.perf_counter() - started, message=message)
+
+
+def _dot(a: Any, b: Any) -> Any:
+    if isinstance(a, np.ndarray) and isinstance(b, np.ndarray):
+        return np.sum(a * b, axis=-1)
+    return casadi.dot(a, b)
+
+
+def _cross(a: Any, b: Any) -> Any:
+    if isinstance(a, np.ndarray) and isinstance(b, np.ndarray):
+        return np.cross(a, b)
+    return casadi.cross(a, b)
+
+
+def frame_measures(model: Model, q: np.ndarray, *, dofs: Any = None, q_initial: Any = None,
+                   look_at: Any = None) -> dict[str, np.ndarray]:
+    """The five posture measures at every frame (ts,) (batched numpy)."""
+    q_initial = model.neutral if q_initial is None else np.asarray(q_initial, dtype=float)
+    look = np.array([1.0, 0.0, 1.6]) if look_at is None else np.asarray(look_at, dtype=float)
+    return {
+        "discomfort": np.asarray(measures.discomfort(model, q, dofs=dofs)),
+        "joint_displacement": np.asarray(measures.joint_displacement(model, q, dofs=dofs)),
+        "effort": np.asarray(measures.effort(model, q, np.broadcast_to(q_initial, q.shape),
+                                             dofs=dofs)),
+        "delta_potential_energy": np.asarray(measures.delta_potential_energy(model, q)),
+        "vision": np.asarray(measures.vision(model, q, look)),
+    }
+
+
+__all__ = ["MotionProblem", "frame_measures", "DEFAULT_TORQUE_LIMIT"]

@@ -1,0 +1,40 @@
+"""The interactive viewer (seed §3.4): drag hot points in the browser, watch the posture follow.
+
+>>> from vitruvian.viewer import ViewerApp                 # doctest: +SKIP
+>>> app = ViewerApp("examples/tasks/seated_dashboard_reach.yaml", port=8080)
+>>> app.url
+'http://127.0.0.1:8080'
+
+Built on viser (the ``viewer`` extra). :func:`view` draws a ``(model, state)`` and returns a
+handle with ``update(state)``; :class:`ViewerApp` is the full application behind
+``vitruvian serve``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from vitruvian.viewer._deps import viser
+from vitruvian.viewer.app import ViewerApp
+from vitruvian.viewer.body import BodyView, body_mesh, capsule_body
+from vitruvian.viewer.ik import Frame, IKSession, standard_ik
+from vitruvian.viewer.scene import Layer
+
+
+def view(model: Any, state: Any, *, host: str = "127.0.0.1", port: int = 8080) -> BodyView:
+    """Draw ``(model, state)`` in a new viser server; returns a handle with ``update(state)``.
+
+    The handle never owns the state: call ``handle.update(new_state)`` to re-pose it.
+    """
+    server = viser.ViserServer(host=host, port=port, label="vitruvian")
+    server.scene.set_up_direction("+z")
+    from vitruvian.viewer.scene import draw_floor
+
+    draw_floor(server)
+    handle = BodyView(server, model, getattr(state, "q", state))
+    handle.server = server
+    return handle
+
+
+__all__ = ["ViewerApp", "view", "BodyView", "body_mesh", "capsule_body", "IKSession", "Frame",
+           "standard_ik", "Layer"]

@@ -1,0 +1,392 @@
+"""The control panel: live status and measures, hot points, task editing, files."""
+
+from __future__ import annotations
+
+import html
+import io
+import json
+import threading
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import yaml
+
+from vitruvian.errors import InputError, VitruvianError
+from vitruvian.posture.taskfile import Task
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vitruvian.viewer.app import ViewerApp
+
+MEASURES = ("discomfort", "joint_displacement", "effort", "delta_potential_energy", "vision")
+_LABELS = {"discomfort": "discomfort", "joint_displacement": "joint displacement",
+           "effort": "effort", "delta_potential_energy": "Δ potential energy",
+           "vision": "vision"}
+
+
+class Panel:
+    """The GUI of a :class:`~vitruvian.viewer.app.ViewerApp` (shared by every tab)."""
+
+    def __init__(self, app: "ViewerApp") -> None:
+        self.app = app
+        gui = app.server.gui
+        self._lock = threading.RLock()
+        self._last_refresh = 0.0
+        gui.add_markdown("**vitruvian** · hot-point posture prediction", order=0)
+        self.status = gui.add_html('<div id="vt-status" data-status="starting">starting…</div>',
+                                   order=1)
+        self.error_box = gui.add_html("", order=2)
+        tabs = gui.add_tab_group(order=3)
+        self._hot_tab = tabs.add_tab("Hot points", icon=None)
+        self._measure_tab = tabs.add_tab("Measures")
+        self._task_tab = tabs.add_tab("Task")
+        self._view_tab = tabs.add_tab("View")
+        self._file_tab = tabs.add_tab("Files")
+        self._hot_widgets: dict[str, Any] = {}
+        self._hot_container: Any = None
+        self._obstacle_container: Any = None
+        self._build_hot_tab()
+        self._build_measure_tab()
+        self._build_task_tab()
+        self._build_view_tab()
+        self._build_file_tab()
+        self.task_changed(app.task)
+
+    # ---------------------------------------------------------------- messages
+    def show_error(self, message: str) -> None:
+        self.error_box.content = (
+            '<div id="vt-error" style="background:#fdecea;color:#8a1c12;border-radius:6px;'
+            'padding:6px 8px;font-size:0.82em">⚠ ' + html.escape(message) + '</div>')
+        for client in self.app.server.get_clients().values():
+            client.add_notification("vitruvian", message, color="red", auto_close_seconds=6.0)
+
+    def clear_error(self) -> None:
+        self.error_box.content = ""
+
+    def _guard(self, action):
+        """Run a page action; a bad value becomes a message in the page, never a crash."""
+        def run(event: Any = None) -> None:
+            try:
+                action(event)
+                self.clear_error()
+            except (VitruvianError, ValueError, KeyError, TypeError, OSError) as err:
+                self.app.error(str(err))
+        return run
+
+    # ---------------------------------------------------------------- hot points
+    def _build_hot_tab(self) -> None:
+        gui, app = self.app.server.gui, self.app
+        with self._hot_tab:
+            self.landmark = gui.add_dropdown("Landmark", options=list(app.model.landmark_names),
+                                             initial_value="right_index_tip")
+            add = gui.add_button("Make hot point", hint="Or click on the body.")
+            add.on_click(self._guard(lambda e: app.add_hot_point(self.landmark.value)))
+            self.mode = gui.add_dropdown("IK", options=["advanced (optimised)",
+                                                        "standard (least squares)"],
+                                         initial_value="advanced (optimised)")
+
+            @self.mode.on_update
+            def _(event: Any) -> None:
+                app.session.mode = "standard" if self.mode.value.startswith("standard") \
+                    else "advanced"
+                app.session.update()
+            self.orient_right = gui.add_checkbox("Orient right hand", False,
+                                                 hint="A rotation gizmo aims the fingers.")
+            self.orient_left = gui.add_checkbox("Orient left hand", False)
+            self.orient_right.on_update(self._guard(
+                lambda e: app.set_orientation("right_hand", self.orient_right.value)))
+            self.orient_left.on_update(self._guard(
+                lambda e: app.set_orientation("left_hand", self.orient_left.value)))
+
+    def select_landmark(self, name: str) -> None:
+        self.landmark.value = name
+
+    def _rebuild_hot_points(self) -> None:
+        gui, app = self.app.server.gui, self.app
+        if self._hot_container is not None:
+            self._hot_container.remove()
+        self._hot_widgets = {}
+        with self._hot_tab:
+            self._hot_container = gui.add_folder("Hot points", expand_by_default=True)
+        with self._hot_container:
+            for key, where in app.session.targets.items():
+                vec = gui.add_vector3(f"{key} [m]", initial_value=tuple(round(x, 4)
+                                                                        for x in where),
+                                      step=0.005)
+                vec.on_update(self._make_set(key, vec))
+                remove = gui.add_button(f"Remove {key}", color="gray")
+                remove.on_click(self._guard(lambda e, k=key: app.remove_hot_point(k)))
+                self._hot_widgets[key] = vec
+
+    def _make_set(self, key: str, vec: Any):
+        def on_update(event: Any) -> None:
+            value = tuple(float(x) for x in vec.value)
+            current = self.app.session.targets.get(key)
+            if current is not None and np.allclose(value, current, atol=1e-6):
+                return                     # our own echo of a gizmo drag
+            self._guard(lambda e: self.app.set_hot_point(key, value))()
+        return on_update
+
+    def hot_point_moved(self, key: str, where: tuple[float, float, float]) -> None:
+        vec = self._hot_widgets.get(key)
+        if vec is not None:
+            vec.value = tuple(round(x, 4) for x in where)
+            # keep the session's copy equal to the rounded value (no echo solve)
+            self.app.session.targets[key] = tuple(where)
+
+    # ---------------------------------------------------------------- measures
+    def _build_measure_tab(self) -> None:
+        gui = self.app.server.gui
+        with self._measure_tab:
+            self.measure_table = gui.add_html("")
+            gui.add_markdown("Weights of the optimised measures (0 = not optimised):")
+            self.weights = {name: gui.add_slider(_LABELS[name], min=0.0, max=5.0, step=0.1,
+                                                 initial_value=0.0) for name in MEASURES}
+            apply = gui.add_button("Apply weights")
+            apply.on_click(self._guard(self._apply_weights))
+
+    def _apply_weights(self, event: Any) -> None:
+        weights = {k: float(s.value) for k, s in self.weights.items() if s.value > 0}
+        if not weights:
+            raise InputError("give at least one measure a weight above 0 (e.g. discomfort 1).")
+        self.app.session.edit(lambda data: data.__setitem__("measures", weights))
+
+    def _measure_html(self) -> str:
+        frame = self.app.session.last
+        optimised = self.app.task.spec.measures
+        rows = []
+        for name in MEASURES:
+            value = frame.measures.get(name) if frame is not None else None
+            shown = "–" if value is None else f"{value:.4g}"
+            weight = optimised.get(name)
+            mark = (f"<b style='color:#266eb4'>optimised ×{weight:g}</b>" if weight
+                    else "<span style='color:#999'>—</span>")
+            rows.append(f"<tr><td>{_LABELS[name]}</td><td style='text-align:right' "
+                        f"id='vt-measure-{name}'>{shown}</td><td style='text-align:right'>"
+                        f"{mark}</td></tr>")
+        return ("<table id='vt-measures' style='width:100%;font-size:0.82em'>" + "".join(rows)
+                + "</table>")
+
+    # ---------------------------------------------------------------- task
+    def _build_task_tab(self) -> None:
+        gui, app = self.app.server.gui, self.app
+        with self._task_tab:
+            with gui.add_folder("Body"):
+                self.sex = gui.add_dropdown("Sex", options=["male", "female"],
+                                            initial_value="male")
+                self.percentile = gui.add_number("Percentile", 50.0, min=1.0, max=99.0,
+                                                 step=1.0)
+                self.stature = gui.add_number("Stature [m] (0 = pct)", 0.0, min=0.0, max=2.5,
+                                              step=0.01)
+                self.mass = gui.add_number("Mass [kg] (0 = pct)", 0.0, min=0.0, max=250.0,
+                                           step=0.5)
+                gui.add_button("Apply body").on_click(self._guard(self._apply_body))
+            with gui.add_folder("Free DOF groups", expand_by_default=False):
+                self.groups = {g: gui.add_checkbox(g, False) for g in app.model.group_names}
+                gui.add_button("Apply free groups").on_click(self._guard(self._apply_groups))
+            self.self_collision = gui.add_checkbox("Self-collision", False)
+            self.self_collision.on_update(self._guard(lambda e: app.session.edit(
+                lambda d: d.__setitem__("self_collision", bool(self.self_collision.value)))))
+            with gui.add_folder("Obstacles"):
+                self.obstacle_type = gui.add_dropdown("Type", options=["box", "sphere",
+                                                                       "plane"],
+                                                      initial_value="box")
+                self.obstacle_center = gui.add_vector3("Centre [m]", (0.6, -0.4, 0.9),
+                                                       step=0.01)
+                self.obstacle_size = gui.add_vector3("Size [m] / radius", (0.2, 0.2, 0.2),
+                                                     step=0.01)
+                gui.add_button("Add obstacle").on_click(self._guard(self._add_obstacle))
+            self._obstacle_anchor = self._task_tab
+
+    def _apply_body(self, event: Any) -> None:
+        human: dict[str, Any] = {"sex": self.sex.value}
+        if self.stature.value > 0 or self.mass.value > 0:
+            if self.stature.value > 0:
+                human["stature"] = float(self.stature.value)
+            if self.mass.value > 0:
+                human["mass"] = float(self.mass.value)
+        else:
+            human["percentile"] = float(self.percentile.value)
+        self.app.session.edit(lambda d: d.__setitem__("human", human))
+
+    def _apply_groups(self, event: Any) -> None:
+        free = [g for g, box in self.groups.items() if box.value]
+        if not free:
+            raise InputError("choose at least one free DOF group (e.g. spine and right_arm).")
+        self.app.session.edit(lambda d: d.__setitem__("free", free))
+
+    def _add_obstacle(self, event: Any) -> None:
+        kind = self.obstacle_type.value
+        c = [float(x) for x in self.obstacle_center.value]
+        s = [float(x) for x in self.obstacle_size.value]
+        if kind == "box":
+            spec = {"type": "box", "center": c, "size": s}
+        elif kind == "sphere":
+            spec = {"type": "sphere", "center": c, "radius": s[0]}
+        else:
+            spec = {"type": "plane", "point": c, "normal": s}
+        self.app.session.edit(lambda d: d.setdefault("obstacles", []).append(spec))
+
+    def _rebuild_obstacles(self, task: Task) -> None:
+        gui, app = self.app.server.gui, self.app
+        if self._obstacle_container is not None:
+            self._obstacle_container.remove()
+        with self._task_tab:
+            self._obstacle_container = gui.add_folder("Obstacles in the task")
+        with self._obstacle_container:
+            if not task.spec.obstacles:
+                gui.add_markdown("_none_")
+            for k, o in enumerate(task.spec.obstacles):
+                where = o.center if o.center is not None else o.point
+                vec = gui.add_vector3(f"{k}: {o.type} [m]", tuple(where or (0, 0, 0)),
+                                      step=0.01)
+                vec.on_update(self._guard(lambda e, k=k, vec=vec: self._move_obstacle(k, vec)))
+                gui.add_button(f"Remove obstacle {k}", color="gray").on_click(self._guard(
+                    lambda e, k=k: app.session.edit(lambda d: d["obstacles"].pop(k))))
+
+    def _move_obstacle(self, k: int, vec: Any) -> None:
+        value = [float(x) for x in vec.value]
+
+        def change(data: dict) -> None:
+            o = data["obstacles"][k]
+            o["center" if o["type"] != "plane" else "point"] = value
+        self.app.session.edit(change)
+
+    # ---------------------------------------------------------------- view
+    def _build_view_tab(self) -> None:
+        gui, app = self.app.server.gui, self.app
+        with self._view_tab:
+            self.style = gui.add_dropdown("Body", options=["textured", "solid", "wireframe"],
+                                          initial_value="textured")
+            self.style.on_update(lambda e: app.body.set_style(self.style.value))
+            self.colours = gui.add_checkbox("Discomfort colours", True,
+                                            hint="Green comfortable → red at a joint limit.")
+            self.colours.on_update(lambda e: app.body.set_discomfort_colours(self.colours.value))
+            self.skeleton = gui.add_checkbox("Skeleton", False)
+            self.skeleton.on_update(lambda e: app.body.set_skeleton(self.skeleton.value))
+            self.landmarks = gui.add_checkbox("Landmarks", False)
+            self.landmarks.on_update(lambda e: app.body.set_landmarks(self.landmarks.value))
+            gui.add_markdown(f"Body mesh: {app.body.mesh.source}")
+
+    # ---------------------------------------------------------------- files
+    def _build_file_tab(self) -> None:
+        gui = self.app.server.gui
+        with self._file_tab:
+            self.path = gui.add_text("Task file", initial_value="examples/tasks/"
+                                                                "steering_wheel.yaml")
+            gui.add_button("Load task file").on_click(self._guard(self._load_path))
+            upload = gui.add_upload_button("Upload task (.yaml/.json)")
+            upload.on_upload(self._guard(lambda e: self._load_upload(upload)))
+            gui.add_button("Save task").on_click(self._guard(self._save_task))
+            gui.add_markdown("Export the current posture:")
+            gui.add_button("Posture JSON").on_click(self._guard(self._export_json))
+            gui.add_button("glTF (.glb)").on_click(self._guard(self._export_glb))
+            gui.add_button("Picture (PNG)").on_click(self._guard(self._export_png))
+            self.saved = gui.add_markdown("")
+
+    def _load_path(self, event: Any) -> None:
+        from vitruvian.posture.taskfile import read_task_data
+
+        path = Path(self.path.value)
+        data = read_task_data(path)
+        if not isinstance(data, dict):
+            raise InputError(f"task file {str(path)!r}: expected a mapping of task fields.")
+        self.app.session.replace(data, base=path.parent)
+
+    def _load_upload(self, upload: Any) -> None:
+        file = upload.value
+        text = file.content.decode("utf-8", errors="replace")
+        try:
+            data = json.loads(text) if file.name.lower().endswith(".json") else \
+                yaml.safe_load(text)
+        except (json.JSONDecodeError, yaml.YAMLError) as err:
+            raise InputError(f"uploaded task {file.name!r} is not valid: "
+                             f"{str(err).splitlines()[0]}") from err
+        if not isinstance(data, dict):
+            raise InputError(f"uploaded task {file.name!r}: expected a mapping of task fields.")
+        self.app.session.replace(data)
+
+    def _deliver(self, event: Any, name: str, content: bytes) -> None:
+        out = self.app.output
+        out.mkdir(parents=True, exist_ok=True)
+        (out / name).write_bytes(content)
+        self.saved.content = f"Saved `{out / name}`"
+        client = getattr(event, "client", None)
+        if client is not None:
+            client.send_file_download(name, content)
+
+    def _save_task(self, event: Any) -> None:
+        data = self.app.session.current_data()
+        self._deliver(event, "task.yaml", yaml.safe_dump(data, sort_keys=False).encode())
+
+    def _export_json(self, event: Any) -> None:
+        from vitruvian.io.posture_file import posture_to_dict
+        from vitruvian.model import State
+
+        frame = self.app.session.last
+        extra = {"status": frame.status, "measures": frame.measures} if frame else {}
+        data = posture_to_dict(self.app.model, State(self.app.session.q), **extra)
+        self._deliver(event, "posture.json", json.dumps(data, indent=2, default=float).encode())
+
+    def _export_glb(self, event: Any) -> None:
+        from vitruvian.io.gltf import write_glb
+
+        skin = _skin_or_error(self.app)
+        path = self.app.output / "posture.glb"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_glb(path, self.app.model, skin, self.app.session.q)
+        self._deliver(event, "posture.glb", path.read_bytes())
+
+    def _export_png(self, event: Any) -> None:
+        from vitruvian.skin import render_posture
+
+        skin = _skin_or_error(self.app)
+        picture = render_posture(self.app.model, self.app.session.q, skin=skin, view="iso")
+        path = self.app.output / "posture.png"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        picture.save(path)
+        self._deliver(event, "posture.png", path.read_bytes())
+
+    # ---------------------------------------------------------------- refresh
+    def task_changed(self, task: Task) -> None:
+        with self._lock:
+            self._rebuild_hot_points()
+            self._rebuild_obstacles(task)
+            human = task.spec.human
+            self.sex.value = human.sex
+            if human.percentile is not None:
+                self.percentile.value = float(human.percentile)
+            self.stature.value = float(human.stature or 0.0)
+            self.mass.value = float(human.mass or 0.0)
+            free = set(task.spec.free or task.model.group_names)
+            for g, box in self.groups.items():
+                box.value = g in free
+            self.self_collision.value = bool(task.spec.self_collision)
+            for name, slider in self.weights.items():
+                slider.value = float(task.spec.measures.get(name, 0.0))
+            segments = {o.segment for o in task.spec.orientations}
+            self.orient_right.value = "right_hand" in segments
+            self.orient_left.value = "left_hand" in segments
+        self.refresh(force=True)
+
+    def refresh(self, force: bool = False) -> None:
+        from vitruvian.viewer.app import status_html
+
+        with self._lock:
+            frame = self.app.session.last
+            self.status.content = status_html(frame, self.app.rate(), self.app.session.compiled)
+            self.measure_table.content = self._measure_html()
+            self._last_refresh = time.perf_counter()
+
+
+def _skin_or_error(app: "ViewerApp") -> Any:
+    try:
+        from vitruvian.skin import build_skin
+
+        return build_skin(app.model, cache=True)
+    except ImportError as err:
+        raise InputError(f"this export needs the skin ({err}); install vitruvian[skin].") from err
+
+
+__all__ = ["Panel", "io"]

@@ -1,0 +1,69 @@
+"""Static scene pieces: lights, floor, obstacles and hot-point markers, plus the layer hook.
+
+A *layer* is anything with ``update(model, q)`` and ``remove()``; add one with
+:meth:`vitruvian.viewer.ViewerApp.add_layer` (reach envelopes, workspace zones, muscle lines
+and motion playback plug in here) and it is re-drawn with every posture.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+from vitruvian.model import Model
+from vitruvian.viewer.body import _capsule
+
+OBSTACLE_RGB = (120, 140, 165)
+
+
+class Layer(Protocol):
+    """A drawable that follows the posture (e.g. a reach envelope, muscle lines)."""
+
+    def update(self, model: Model, q: np.ndarray) -> None: ...
+
+    def remove(self) -> None: ...
+
+
+def draw_floor(server: Any) -> Any:
+    return server.scene.add_grid("/floor", width=6.0, height=6.0, plane="xy",
+                                 cell_size=0.25, section_size=1.0,
+                                 cell_color=(210, 214, 220), section_color=(160, 168, 180),
+                                 plane_color=(246, 247, 249), plane_opacity=1.0,
+                                 shadow_opacity=0.18, position=(0.0, 0.0, -0.001))
+
+
+def _rotation_to(normal: np.ndarray) -> np.ndarray:
+    """wxyz quaternion rotating +z onto ``normal``."""
+    z = np.array([0.0, 0.0, 1.0])
+    n = np.asarray(normal, float) / np.linalg.norm(normal)
+    axis = np.cross(z, n)
+    s, c = np.linalg.norm(axis), float(z @ n)
+    if s < 1e-9:
+        return np.array([1.0, 0, 0, 0]) if c > 0 else np.array([0.0, 1.0, 0, 0])
+    angle = np.arctan2(s, c)
+    axis /= s
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+
+
+def draw_obstacle(server: Any, name: str, spec: dict) -> Any:
+    """One task-file obstacle (box, sphere, plane or capsule) as a translucent solid."""
+    kind = spec["type"]
+    if kind == "box":
+        return server.scene.add_box(name, color=OBSTACLE_RGB, dimensions=tuple(spec["size"]),
+                                    position=tuple(spec["center"]), opacity=0.85,
+                                    flat_shading=True)
+    if kind == "sphere":
+        return server.scene.add_icosphere(name, radius=float(spec["radius"]),
+                                          color=OBSTACLE_RGB, position=tuple(spec["center"]),
+                                          opacity=0.85)
+    if kind == "plane":
+        return server.scene.add_box(name, color=OBSTACLE_RGB, dimensions=(1.6, 1.6, 0.004),
+                                    position=tuple(spec["point"]),
+                                    wxyz=_rotation_to(spec["normal"]), opacity=0.45)
+    if kind == "capsule":
+        v, f = _capsule(np.asarray(spec["a"], float), np.asarray(spec["b"], float),
+                        float(spec["radius"]), 20, 6)
+        return server.scene.add_mesh_simple(name, v.astype(np.float32), f.astype(np.uint32),
+                                            color=OBSTACLE_RGB, opacity=0.85)
+    raise ValueError(kind)
