@@ -250,3 +250,29 @@ def test_problem_rejects_bad_descriptions(full_body):
         problem.solve(targets={TIP: (0.5, 0.2)})
     with pytest.raises(ProblemError, match="no target position"):
         problem.solve()
+
+
+def test_without_a_c_compiler_the_fast_path_falls_back_to_the_casadi_vm(full_body, monkeypatch):
+    import vitruvian._codegen as codegen
+
+    monkeypatch.setattr(codegen, "compiler", lambda: None)
+    problem = P.PostureProblem(full_body, [P.Reach(TIP)], free=["spine", "right_arm"])
+    first = problem.solve(targets={TIP: (0.45, -0.25, 1.15)})
+    second = problem.solve(targets={TIP: (0.46, -0.25, 1.15)})
+    sqp = problem._solvers["sqp:True"]
+    assert not sqp.compiled                      # the VM path, same answers
+    assert first.status.ok and second.status.ok and second.solver == "sqp"
+    assert second.target_errors[TIP] < 1e-8
+
+
+def test_standard_ik_moves_as_little_as_possible_from_the_previous_posture(full_body):
+    ik = P.PostureProblem.standard_ik(full_body, [P.Reach(TIP)], free=["spine", "right_arm"])
+    first = ik.solve(targets={TIP: (0.45, -0.25, 1.15)})
+    second = ik.solve(targets={TIP: (0.47, -0.25, 1.15)})
+    assert second.target_errors[TIP] < 1e-8
+    # the minimal joint change for a 2 cm move is small, and smaller than re-predicting
+    predict = P.PostureProblem(full_body, [P.Reach(TIP)], free=["spine", "right_arm"])
+    predicted = predict.solve(targets={TIP: (0.47, -0.25, 1.15)}, initial=first.q)
+    step = np.linalg.norm(second.q - first.q)
+    assert step < 0.2
+    assert step <= np.linalg.norm(predicted.q - first.q) + 1e-9

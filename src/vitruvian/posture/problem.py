@@ -27,7 +27,7 @@ from vitruvian import measures
 from vitruvian.errors import NotConverged, ProblemError, UnknownNameError
 from vitruvian.kinematics import Kinematics
 from vitruvian.model import Model, State
-from vitruvian.posture.objectives import Discomfort, _Objective
+from vitruvian.posture.objectives import Discomfort, Effort, _Objective
 from vitruvian.posture.result import IPOPT_STATUS, PostureResult, SolverOptions, Status
 from vitruvian.posture.spheres import BodySphere, body_spheres, collision_pairs
 from vitruvian.posture.tasks import Obstacle, Orientation, Reach, _vector3, perpendicular_basis
@@ -110,9 +110,21 @@ class PostureProblem:
         self._warm: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._solvers: dict[str, Any] = {}
         self._solve_count = 0
+        #: Re-reference the effort measure to the previous solution at each solve (standard IK).
+        self.track_previous = False
         self._build()
 
     # ------------------------------------------------------------------ construction
+    @classmethod
+    def standard_ik(cls, model: Model, tasks: Sequence[Reach | Orientation], **kwargs: Any
+                    ) -> PostureProblem:
+        """Standard IK as a mode of the same problem: meet the tasks with the smallest joint
+        change from the previous posture (the effort measure, re-referenced to the last
+        solution at every solve) instead of predicting a comfortable posture."""
+        problem = cls(model, tasks, [Effort(weight=1.0)], **kwargs)
+        problem.track_previous = True
+        return problem
+
     @classmethod
     def from_file(cls, path: str | Path) -> PostureProblem:
         """A problem from a task file (YAML or JSON; see :mod:`vitruvian.posture.taskfile`)."""
@@ -359,6 +371,8 @@ class PostureProblem:
         options = options or SolverOptions()
         started = time.perf_counter()
         p = self.parameters(targets, orientations, look_at)
+        if self.track_previous and self._warm is not None:
+            p[-self.model.n_dof:] = self.full_q(self._warm[0])
         warm = initial is None and self._warm is not None
         if initial is not None:
             x0 = np.asarray(initial.q if isinstance(initial, State) else initial,

@@ -24,8 +24,8 @@ def _skimage():
     return marching_cubes
 
 
-def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False
-               ) -> tuple[np.ndarray, np.ndarray]:
+def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False,
+               _exhaustive: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Marching-cubes surface of ``shape`` at grid spacing ``voxel`` [m].
 
     Returns:
@@ -51,13 +51,19 @@ def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False
     bidx = bidx.reshape(-1, 3)
     b_lo_all = lo + bidx * BLOCK * voxel
     centres = b_lo_all + 0.5 * BLOCK * voxel
-    f_centre = shape.evaluate(centres)
+    f_centre = shape.evaluate(centres) if skip_far else np.zeros(len(centres))
+    coarse = grid[::4]                        # every 4th sample: 5 × 5 × 5 per block
     for (bi, bj, bk), b_lo, f_c in zip(bidx, b_lo_all, f_centre):
         if skip_far and 1.5 * half_diag < abs(f_c) < 1.0:   # 1e3: no primitive at the centre
             continue
         b_hi = b_lo + BLOCK * voxel
         ids = np.nonzero(np.all(p_lo <= b_hi, axis=1) & np.all(p_hi >= b_lo, axis=1))[0]
         if len(ids) == 0:
+            continue
+        # Coarse look first (a subset of the fine samples): mesh the block only if the field
+        # changes sign there or comes within 2.5 coarse spacings of zero.
+        fc = shape.evaluate_grid((b_lo[0] + coarse, b_lo[1] + coarse, b_lo[2] + coarse), ids)
+        if not _exhaustive and (fc.min() > 0 or fc.max() < 0) and np.abs(fc).min() > 10 * voxel:
             continue
         f = shape.evaluate_grid((b_lo[0] + grid, b_lo[1] + grid, b_lo[2] + grid), ids)
         if f.min() >= 0 or f.max() <= 0:
@@ -80,10 +86,10 @@ def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False
     keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
     faces = faces[keep]
     verts = lo + verts * voxel
-    if skip_far and not edge_topology(faces)[0]:
+    if not edge_topology(faces)[0] and not _exhaustive:
         # The far-block test assumes a distance-like field; if it skipped a block that the
         # surface crosses, mesh again without it (slower, always closed).
-        return polygonise(shape, voxel, skip_far=False)
+        return polygonise(shape, voxel, skip_far=False, _exhaustive=True)
     if signed_volume(verts, faces) < 0:
         faces = faces[:, ::-1].copy()
     return verts, faces

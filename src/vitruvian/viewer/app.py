@@ -22,7 +22,7 @@ from vitruvian.posture.taskfile import Task, read_task_data
 from vitruvian.viewer._deps import viser
 from vitruvian.viewer.body import BodyView, body_mesh, quaternions
 from vitruvian.viewer.ik import Frame, IKSession
-from vitruvian.viewer.scene import Layer, draw_floor, draw_obstacle
+from vitruvian.viewer.scene import Layer, draw_floor, draw_obstacle, draw_seat
 
 DEFAULT_TASK: dict = {
     "name": "free reach", "human": {"sex": "male", "percentile": 50},
@@ -69,6 +69,7 @@ class ViewerApp:
         self.panel = Panel(self)
         self._draw_task(self.session.task)
         self.server.on_client_connect(self._client_connected)
+        self.session.on_compiled = self._panel_dirty.set
         self.session.update()
         self._panel_thread = threading.Thread(target=self._panel_loop, name="vitruvian-panel",
                                               daemon=True)
@@ -187,7 +188,8 @@ class ViewerApp:
         self._orient_gizmos: dict[str, Any] = {}
         self.body = BodyView(server, self.model, self.session.q,
                              mesh=body_mesh(self.model, prefer=self.body_source))  # type: ignore[arg-type]
-        self.body.on_click = None
+        self.body.free = self.session.task.problem.free_indices
+        self._props: list[Any] = []
         for handle, _, _ in self.body._handles:
             handle.on_click(self._clicked_body)
 
@@ -221,6 +223,9 @@ class ViewerApp:
         self._obstacles = []
         for k, obstacle in enumerate(task.spec.obstacles):
             self._obstacles.append(draw_obstacle(server, f"/obstacles/{k}", obstacle.fields()))
+        for h in self._props:
+            h.remove()
+        self._props = draw_seat(server, self.model, task.problem.q_initial)
         keys = set(self.session.targets)
         for key in list(self._gizmos):
             if key not in keys:
@@ -269,6 +274,7 @@ class ViewerApp:
                 handle.on_click(self._clicked_body)
         else:
             self.body.model = task.model
+        self.body.free = task.problem.free_indices
         self._draw_task(task)
         self.panel.task_changed(task)
 

@@ -173,9 +173,11 @@ def region_of_segments(model: Model) -> dict[str, str]:
     return regions
 
 
-def segment_discomfort(model: Model, q: np.ndarray) -> dict[str, float]:
+def segment_discomfort(model: Model, q: np.ndarray,
+                       free: np.ndarray | None = None) -> dict[str, float]:
     """A 0–1 discomfort level per segment: the worst DOF of its proximal joint, combining the
-    normalised distance from neutral and the joint-limit penalty (seed §3.3 terms)."""
+    normalised distance from neutral and the joint-limit penalty (seed §3.3 terms). With
+    ``free`` (DOF indices), only those DOFs count (the ones the posture problem moves)."""
     from vitruvian.measures import joint_limit_penalty
 
     q = np.asarray(q, float)
@@ -183,6 +185,10 @@ def segment_discomfort(model: Model, q: np.ndarray) -> dict[str, float]:
     displacement = np.abs(q - model.neutral) / span
     penalty = np.asarray(joint_limit_penalty(model, q), float).ravel()
     level = np.clip(np.maximum(2.0 * displacement, penalty), 0.0, 1.0)
+    if free is not None:
+        mask = np.zeros(model.n_dof, bool)
+        mask[np.asarray(free, int)] = True
+        level = np.where(mask, level, 0.0)
     return {seg.name: float(level[members].max())
             for seg, members in zip(model.segments, _joint_members(model))}
 
@@ -248,6 +254,7 @@ class BodyView:
         self.mesh = mesh if mesh is not None else body_mesh(model)
         self.style: BodyStyle = style
         self.discomfort_colours = discomfort_colours
+        self.free: np.ndarray | None = None      # DOFs whose discomfort is coloured
         self._q = np.asarray(q, float)
         self._regions = self._split()
         self._handles: list[tuple[Any, np.ndarray, str]] = []
@@ -332,7 +339,8 @@ class BodyView:
         poses = _all_poses(self.model, q)
         wxyz = quaternions(poses[:, :3, :3])
         position = poses[:, :3, 3]
-        colours = segment_discomfort(self.model, q) if self.discomfort_colours else None
+        colours = segment_discomfort(self.model, q, self.free) if self.discomfort_colours \
+            else None
         region_level: dict[str, float] = {}
         if colours is not None:
             region_of = region_of_segments(self.model)
@@ -342,7 +350,8 @@ class BodyView:
         with self.server.atomic():
             for handle, bones, region in self._handles:
                 _set_bones(handle, bones, wxyz, position)
-                if colours is not None and self.style != "wireframe":
+                if colours is not None and self.style != "wireframe" and \
+                        region_level.get(region, 0.0) > 0.0:
                     rgb = heat_rgb(region_level.get(region, 0.0))
                     base = np.array(self._base_rgb(), float)
                     mixed = tuple(int(x) for x in 0.45 * base + 0.55 * np.array(rgb))

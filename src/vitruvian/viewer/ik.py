@@ -66,6 +66,7 @@ class IKSession:
         self.publish = publish or (lambda frame: None)
         self.on_error = on_error or (lambda message: None)
         self.on_task = on_task or (lambda task: None)
+        self.on_compiled: Callable[[], None] = lambda: None
         self.mode = "advanced"                    # or "standard"
         self._lock = threading.Condition()
         self._pending: dict[str, Any] | None = None
@@ -224,6 +225,7 @@ class IKSession:
                 return
             if self.task is task:
                 self.compiled = True
+                self.on_compiled()
 
         self._compile_thread = threading.Thread(target=work, name="vitruvian-compile",
                                                 daemon=True)

@@ -67,3 +67,27 @@ def draw_obstacle(server: Any, name: str, spec: dict) -> Any:
         return server.scene.add_mesh_simple(name, v.astype(np.float32), f.astype(np.uint32),
                                             color=OBSTACLE_RGB, opacity=0.85)
     raise ValueError(kind)
+
+
+def draw_seat(server: Any, model: Model, q: np.ndarray) -> list[Any]:
+    """A seat under a seated body (visual only, not an obstacle): cushion under the seat
+    contact point, backrest behind the back contact point."""
+    from vitruvian.kinematics import landmark_positions
+
+    if not (model.has_landmark("seat_contact") and model.has_landmark("back_contact")):
+        return []
+    points = landmark_positions(model, q)
+    seat, back = np.asarray(points["seat_contact"]), np.asarray(points["back_contact"])
+    if seat[2] < 0.25:                    # standing: no seat
+        return []
+    rgb = (70, 76, 88)
+    cushion = server.scene.add_box("/props/seat", color=rgb, dimensions=(0.50, 0.52, 0.08),
+                                   position=(seat[0] + 0.12, seat[1], seat[2] - 0.04))
+    column = server.scene.add_box("/props/seat_column", color=(150, 155, 165),
+                                  dimensions=(0.06, 0.06, max(seat[2] - 0.08, 0.01)),
+                                  position=(seat[0] + 0.12, seat[1], (seat[2] - 0.08) / 2))
+    rest = server.scene.add_box("/props/backrest", color=rgb, dimensions=(0.07, 0.50, 0.58),
+                                position=(min(back[0], seat[0]) - 0.06, seat[1],
+                                          seat[2] + 0.30),
+                                wxyz=(np.cos(-0.09), 0.0, np.sin(-0.09), 0.0))
+    return [cushion, column, rest]

@@ -159,15 +159,43 @@ class Chain:
         """The chain's shoulder position at the base posture [m] (ray centre)."""
         return np.asarray(position(self.model, self.base, f"{self.side}_shoulder"), float)
 
+    def __reduce__(self):
+        # Model holds mapping proxies (not picklable): rebuild it from its anthropometry,
+        # which determines it (Dask workers receive chains this way).
+        return (_rebuild_chain, (body_kwargs(self.model), self.groups, self.point,
+                                 self.posture, np.array(self.base)))
+
     def token(self) -> str:
         """A hash of everything the envelope depends on (for caches)."""
-        a = self.model.anthropometry
         h = hashlib.sha1()
-        h.update(repr((self.groups, self.point, self.posture, a)).encode())
+        h.update(repr((self.groups, self.point, self.posture,
+                       sorted(body_kwargs(self.model).items()))).encode())
         h.update(np.ascontiguousarray(self.base).tobytes())
         h.update(np.ascontiguousarray(self.model.lower).tobytes())
         h.update(np.ascontiguousarray(self.model.upper).tobytes())
         return h.hexdigest()[:16]
+
+
+def body_kwargs(model: Model) -> dict[str, Any]:
+    """Keyword arguments of :meth:`Model.from_anthropometry` that rebuild ``model``."""
+    a = model.anthropometry
+    return {"sex": a.sex, "stature": a.stature, "body_mass": a.body_mass,
+            "hand_length": a.hand_length, "hand_breadth": a.hand_breadth, "age": a.age}
+
+
+def model_from_kwargs(kwargs: dict[str, Any]) -> Model:
+    """A model from :func:`body_kwargs` output (cached per process)."""
+    key = tuple(sorted(kwargs.items()))
+    if key not in _MODELS:
+        _MODELS[key] = Model.from_anthropometry(**kwargs)
+    return _MODELS[key]
+
+
+_MODELS: dict[tuple, Model] = {}
+
+
+def _rebuild_chain(kwargs, groups, point, posture, base) -> "Chain":
+    return Chain(model_from_kwargs(kwargs), tuple(groups), point, posture, base)
 
 
 def parse_chain(spec: str | Sequence[str], model: Model) -> tuple[str, ...]:

@@ -1,0 +1,401 @@
+"""Zone differentiation (seed §7; workspace.md §6) and population accommodation.
+
+A box around the reach envelope is sampled on a grid; at every grid point inside the envelope
+the posture is predicted (advanced IK, warm-started along serpentine scan lines) and
+discomfort, effort and joint displacement are recorded.  Each measure is normalised by its
+global maximum (``normalise="max"``, the seed) or its range (``"range"``) and mapped to an
+8-bit grey level ``round(255·(1 − v))`` (white = least, black = most); unreachable voxels are
+marked apart (alpha 0 in the PNGs, ``reachable = 0`` in the volumes, empty in the CSV).
+
+Work is split into chunks of z-slices; each chunk is solved independently (cold start from the
+problem's initial posture, then warm starts), so results do not depend on how many Dask
+workers run them.  Each finished chunk is written to ``<out>/chunks/`` at once: an interrupted
+run continues with ``resume=True``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import pickle
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from vitruvian.errors import InputError
+from vitruvian.workspace.chain import body_kwargs, chain_from_spec, model_from_kwargs
+from vitruvian.workspace.grid import Grid, box_grid
+
+MEASURES = ("discomfort", "effort", "joint_displacement")
+#: Point status codes in the outputs.
+OUTSIDE, REACHED, INFEASIBLE, FAILED = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class ZoneRecipe:
+    """Everything a worker needs to rebuild the posture problem (picklable).
+
+    Attributes:
+        body: :func:`~vitruvian.workspace.chain.body_kwargs` of the model.
+        point: The landmark swept over the grid.
+        free: Free DOF groups.
+        initial: Initial posture (n_dof,) [rad or m] (also the base posture).
+        objectives: Weighted objectives (posture-prediction measures).
+        other_tasks: Further tasks kept with their default targets.
+        targets: Default targets of the other tasks [m].
+        obstacles: Obstacles.
+        self_collision: Self-collision avoidance.
+        posture: Base posture name (for the envelope label).
+    """
+
+    body: tuple[tuple[str, Any], ...]
+    point: str
+    free: tuple[str, ...]
+    initial: tuple[float, ...]
+    objectives: tuple = ()
+    other_tasks: tuple = ()
+    targets: tuple[tuple[str, tuple[float, float, float]], ...] = ()
+    obstacles: tuple = ()
+    self_collision: bool = False
+    posture: str = "standing"
+
+    def token(self) -> str:
+        return hashlib.sha1(pickle.dumps(self)).hexdigest()[:16]
+
+    @property
+    def model(self):
+        return model_from_kwargs(dict(self.body))
+
+    def chain(self):
+        return chain_from_spec(self.model, list(self.free), point=self.point,
+                               base=np.asarray(self.initial), posture=self.posture)
+
+    def build(self):
+        from vitruvian.posture import Discomfort, PostureProblem, Reach
+
+        tasks = [Reach(self.point), *self.other_tasks]
+        return PostureProblem(self.model, tasks=tasks,
+                              objectives=self.objectives or (Discomfort(),),
+                              free=list(self.free), initial=np.asarray(self.initial),
+                              obstacles=self.obstacles, self_collision=self.self_collision,
+                              targets=dict(self.targets) or None)
+
+
+def recipe(model, chain: str | Sequence[str] = "spine,right_arm", *, posture: str = "standing",
+           objectives: Sequence = (), point: str | None = None) -> ZoneRecipe:
+    """A :class:`ZoneRecipe` for a model and chain (discomfort-driven by default)."""
+    c = chain_from_spec(model, chain, posture=posture, point=point)
+    return ZoneRecipe(tuple(body_kwargs(model).items()), c.point, c.groups,
+                      tuple(float(v) for v in c.base), tuple(objectives), posture=posture)
+
+
+def recipe_from_task(task) -> ZoneRecipe:
+    """A :class:`ZoneRecipe` from a loaded task file: its first reach task is swept, the other
+    tasks keep their targets."""
+    from vitruvian.posture import Reach
+
+    problem = task.problem
+    if not problem.reaches:
+        raise InputError(f"task {task.path}: zones need a reach target (targets: - point: ...).")
+    first = problem.reaches[0]
+    others = tuple(t for t in problem.tasks if t is not first)
+    free = tuple(task.spec.free or ("spine", "right_arm"))
+    targets = tuple((k, tuple(v)) for k, v in problem.default_targets.items()
+                    if k != first.key)
+    if any(isinstance(t, Reach) and t.offset is not None for t in [first]):
+        raise InputError("the swept reach point must be a landmark (no offset).")
+    return ZoneRecipe(tuple(body_kwargs(task.model).items()), first.point, free,
+                      tuple(float(v) for v in problem.q_initial), tuple(problem.objectives),
+                      others, targets, tuple(problem.obstacles), problem.self_collision,
+                      posture="task")
+
+
+# --------------------------------------------------------------------------- worker side
+_PROBLEMS: dict[str, Any] = {}
+
+
+def _problem(rec: ZoneRecipe):
+    key = rec.token()
+    if key not in _PROBLEMS:
+        problem = rec.build()
+        # Two solves: later reports then always use the compiled path (identical numbers
+        # whatever solved before on this worker).
+        tip = np.asarray(problem.model and __import__("vitruvian").kinematics.position(
+            problem.model, problem.q_initial, rec.point))
+        for _ in range(2):
+            problem.solve(targets={problem.reaches[0].key: tip}, initial=problem.q_initial,
+                          allow_failure=True)
+        _PROBLEMS[key] = problem
+    return _PROBLEMS[key]
+
+
+def solve_points(rec: ZoneRecipe, points: np.ndarray) -> dict[str, np.ndarray]:
+    """Predict the posture at each point in the given order (warm starts from the previous
+    point; the first from the initial posture).  Returns status codes and the measures."""
+    problem = _problem(rec)
+    key = problem.reaches[0].key
+    n = len(points)
+    status = np.zeros(n, np.int8)
+    values = {m: np.full(n, np.nan) for m in MEASURES}
+    first = True
+    for k, p in enumerate(points):
+        result = problem.solve(targets={key: p}, allow_failure=True,
+                               initial=problem.q_initial if first else None)
+        if result.status.ok:
+            first = False
+            status[k] = REACHED
+            for m in MEASURES:
+                values[m][k] = result.measures[m]
+        else:
+            status[k] = INFEASIBLE if result.status.value == "infeasible" else FAILED
+            if first:
+                continue
+    return {"status": status, **values}
+
+
+def _chunk_job(rec: ZoneRecipe, points: np.ndarray, order: np.ndarray) -> dict:
+    out = solve_points(rec, points[order]) if len(order) else \
+        {"status": np.zeros(0, np.int8), **{m: np.zeros(0) for m in MEASURES}}
+    return {"order": order, **out}
+
+
+def chunk_orders(grid: Grid, inside: np.ndarray, *, side: str = "right",
+                 slices_per_chunk: int = 1) -> list[np.ndarray]:
+    """Per chunk (a run of z-slices), the flat grid indices of the points inside the envelope
+    in serpentine scan order; lateral scans run mirrored for left chains so that left and
+    right sweeps are mirror images."""
+    nx, ny, nz = grid.shape
+    chunks = []
+    for k0 in range(0, nz, slices_per_chunk):
+        order = []
+        row = 0
+        for k in range(k0, min(nz, k0 + slices_per_chunk)):
+            xs = range(nx) if (k - k0) % 2 == 0 else range(nx - 1, -1, -1)
+            for i in xs:
+                js = list(range(ny)) if side == "right" else list(range(ny - 1, -1, -1))
+                if row % 2:
+                    js = js[::-1]
+                row += 1
+                for j in js:
+                    flat = (i * ny + j) * nz + k
+                    if inside[flat]:
+                        order.append(flat)
+        chunks.append(np.array(order, dtype=np.int64))
+    return chunks
+
+
+# --------------------------------------------------------------------------- results
+@dataclass(frozen=True)
+class ZoneVolume:
+    """Zone-differentiation results on a grid.
+
+    Attributes:
+        grid: The grid (x, y, z nodes) [m].
+        status: Point status (0 outside the envelope, 1 reached, 2 infeasible, 3 failed).
+        values: ``{measure: array}`` raw measure values (NaN where not reached).
+        gray: ``{measure: uint8 array}`` grey levels (0 where not reached).
+        normalise: ``max`` or ``range``.
+    """
+
+    grid: Grid
+    status: np.ndarray = field(repr=False)
+    values: dict[str, np.ndarray] = field(repr=False)
+    gray: dict[str, np.ndarray] = field(repr=False)
+    normalise: str = "max"
+
+    @property
+    def reachable(self) -> np.ndarray:
+        return self.status == REACHED
+
+
+def gray_levels(values: np.ndarray, reachable: np.ndarray, normalise: str = "max") -> np.ndarray:
+    """8-bit grey levels ``round(255·(1 − v))``, v = f/f_max (``max``) or
+    (f − f_min)/(f_max − f_min) (``range``) over reachable voxels; 0 elsewhere."""
+    if normalise not in ("max", "range"):
+        raise InputError(f"normalise {normalise!r} is not known; expected max or range.")
+    out = np.zeros(values.shape, np.uint8)
+    if not reachable.any():
+        return out
+    f = values[reachable]
+    hi, lo = float(f.max()), float(f.min())
+    if normalise == "max":
+        v = f / hi if hi > 0 else np.zeros_like(f)
+    else:
+        v = (f - lo) / (hi - lo) if hi > lo else np.zeros_like(f)
+    out[reachable] = np.rint(255.0 * (1.0 - v)).astype(np.uint8)
+    return out
+
+
+def _assemble(grid: Grid, chunks: list[dict], normalise: str) -> ZoneVolume:
+    status = np.zeros(grid.size, np.int8)
+    values = {m: np.full(grid.size, np.nan) for m in MEASURES}
+    for c in chunks:
+        status[c["order"]] = c["status"]
+        for m in MEASURES:
+            values[m][c["order"]] = c[m]
+    status = status.reshape(grid.shape)
+    values = {m: v.reshape(grid.shape) for m, v in values.items()}
+    reach = status == REACHED
+    gray = {m: gray_levels(values[m], reach, normalise) for m in MEASURES}
+    return ZoneVolume(grid, status, values, gray, normalise)
+
+
+def write_zones(out: str | Path, zv: ZoneVolume) -> Path:
+    """Write the PNG stacks, NRRD and VTI volumes, CSV and ``zones.npz`` under ``out``."""
+    from vitruvian.io.volume import write_nrrd, write_slice_stacks, write_vti
+
+    out = Path(out)
+    g = zv.grid
+    reach = zv.reachable
+    for m in MEASURES:
+        write_slice_stacks(out / m, zv.gray[m], reach)
+        write_nrrd(out / f"{m}.nrrd", zv.gray[m], spacing=g.spacing, origin=g.origin)
+    arrays = {"reachable": reach.astype(np.uint8), "status": zv.status.astype(np.uint8)}
+    for m in MEASURES:
+        arrays[m] = zv.values[m].astype(np.float32)
+        arrays[f"{m}_gray"] = zv.gray[m]
+    write_vti(out / "zones.vti", arrays, spacing=g.spacing, origin=g.origin)
+    pts = g.points()
+    lines = ["x_m,y_m,z_m,status," + ",".join(MEASURES) + "," +
+             ",".join(f"{m}_gray" for m in MEASURES)]
+    flat_status = zv.status.ravel()
+    flat = {m: zv.values[m].ravel() for m in MEASURES}
+    flat_gray = {m: zv.gray[m].ravel() for m in MEASURES}
+    for n, p in enumerate(pts):
+        ok = flat_status[n] == REACHED
+        vals = [repr(float(flat[m][n])) if ok else "" for m in MEASURES]
+        grays = [str(int(flat_gray[m][n])) if ok else "" for m in MEASURES]
+        lines.append(f"{p[0]:.6f},{p[1]:.6f},{p[2]:.6f},{int(flat_status[n])},"
+                     + ",".join(vals) + "," + ",".join(grays))
+    (out / "zones.csv").write_text("\n".join(lines) + "\n")
+    np.savez(out / "zones.npz", origin=np.asarray(g.origin), spacing=g.spacing,
+             shape=np.asarray(g.shape), status=zv.status, normalise=zv.normalise,
+             **{f"value_{m}": zv.values[m] for m in MEASURES},
+             **{f"gray_{m}": zv.gray[m] for m in MEASURES})
+    return out
+
+
+def load_zones(directory: str | Path) -> ZoneVolume:
+    """Read a zones directory (for the viewer): grid, status, raw values, grey levels."""
+    path = Path(directory) / "zones.npz"
+    if not path.exists():
+        raise InputError(f"{str(directory)!r} holds no zones.npz; run 'vitruvian zones' first.")
+    with np.load(path) as d:
+        grid = Grid(tuple(d["origin"]), float(d["spacing"]), tuple(d["shape"]))
+        return ZoneVolume(grid, d["status"], {m: d[f"value_{m}"] for m in MEASURES},
+                          {m: d[f"gray_{m}"] for m in MEASURES}, str(d["normalise"]))
+
+
+# --------------------------------------------------------------------------- driver
+def _run_chunks(out: Path, rec: ZoneRecipe, grid: Grid, orders: list[np.ndarray],
+                manifest: dict, *, resume: bool, scheduler, workers, progress, label,
+                client=None) -> list[dict]:
+    chunk_dir = out / "chunks"
+    man_path = out / "manifest.json"
+    text = json.dumps(manifest, sort_keys=True, indent=1)
+    if man_path.exists() and resume:
+        if man_path.read_text() != text:
+            raise InputError(f"cannot resume in {str(out)!r}: it holds a run with other "
+                             f"settings (task, body, grid or chunking); drop --resume or use "
+                             f"another directory.")
+    else:
+        if chunk_dir.exists():
+            shutil.rmtree(chunk_dir)
+    chunk_dir.mkdir(parents=True, exist_ok=True)
+    man_path.write_text(text)
+    done = {int(p.stem.split("_")[1]) for p in chunk_dir.glob("chunk_*.npz")}
+    pts = grid.points()
+
+    def write(i: int, result: dict) -> None:
+        tmp = chunk_dir / f"tmp_{i:05d}.npz"
+        np.savez(tmp, **result)
+        tmp.replace(chunk_dir / f"chunk_{i:05d}.npz")
+
+    run_jobs = [(rec, pts[o] if len(o) else np.zeros((0, 3)), np.arange(len(o)))
+                for o in orders]
+    from vitruvian.workspace.execution import run_tasks
+
+    if scheduler not in (None, "sync") or client is not None:
+        _warm_codegen(rec)
+    run_tasks(_chunk_job, run_jobs, scheduler=scheduler, workers=workers, progress=progress,
+              on_result=write, label=label, skip=done, client=client)
+    chunks = []
+    for i, o in enumerate(orders):
+        with np.load(chunk_dir / f"chunk_{i:05d}.npz") as d:
+            c = {k: d[k] for k in d.files}
+        c["order"] = o[c["order"]]
+        chunks.append(c)
+    return chunks
+
+
+def _warm_codegen(rec: ZoneRecipe) -> None:
+    """Compile the problem's functions once here (disk cache) before workers need them."""
+    _problem(rec)
+
+
+def zone_grid(envelope, *, resolution: float | None = None, shape: Any = None,
+              box: Any = None) -> Grid:
+    """The zone grid: ``box`` ((lower, upper) [m]) or the envelope's bounding box."""
+    if resolution is None and shape is None:
+        raise InputError("give a resolution [m] (e.g. 0.05) or a grid shape.")
+    if resolution is not None and not (float(resolution) > 0):
+        raise InputError(f"resolution must be a positive length in metres, e.g. 0.05; got "
+                         f"{resolution!r}.")
+    lo, hi = (np.asarray(box[0], float), np.asarray(box[1], float)) if box is not None \
+        else envelope.bounds
+    return box_grid(lo, hi, resolution=resolution, shape=shape)
+
+
+def zones(rec: ZoneRecipe, out: str | Path | None = None, *, resolution: float | None = None,
+          shape: Any = None, box: Any = None, envelope=None, normalise: str = "max",
+          scheduler: str | None = "local", workers: int | None = None, resume: bool = False,
+          progress: bool = False, slices_per_chunk: int = 1, client=None) -> ZoneVolume:
+    """Zone differentiation for a recipe (:func:`recipe`, :func:`recipe_from_task`).
+
+    Args:
+        rec: The posture problem to sweep.
+        out: Output directory (chunks, PNG stacks, NRRD, VTI, CSV); None keeps results in
+            memory only (needs ``scheduler="sync"`` or a client).
+        resolution: Grid spacing [m], or ``shape`` nodes per axis.
+        box: ``(lower, upper)`` [m]; default the reach envelope's bounding box.
+        envelope: A precomputed envelope of the recipe's chain (default: computed, cached).
+        normalise: ``max`` (seed) or ``range``.
+        scheduler: ``local`` (default), ``threads``, ``sync`` or a Dask address.
+        workers: Local workers.
+        resume: Continue an interrupted run in ``out``.
+        progress: Show a progress bar.
+        slices_per_chunk: z-slices per chunk (the unit of work and of resuming).
+
+    Raises:
+        InputError: resolution ≤ 0, an empty box, an unknown normalisation.
+    """
+    if normalise not in ("max", "range"):
+        raise InputError(f"normalise {normalise!r} is not known; expected max or range.")
+    if envelope is None:
+        from vitruvian.workspace.library import cached_envelope
+
+        envelope = cached_envelope(rec.chain())
+    grid = zone_grid(envelope, resolution=resolution, shape=shape, box=box)
+    inside = envelope.contains(grid.points())
+    side = "left" if "left_arm" in rec.free else "right"
+    orders = chunk_orders(grid, inside, side=side, slices_per_chunk=slices_per_chunk)
+    manifest = {"kind": "zones", "recipe": rec.token(), "grid": grid.to_dict(),
+                "envelope": envelope.token, "chunks": len(orders),
+                "slices_per_chunk": slices_per_chunk}
+    if out is None:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            chunks = _run_chunks(Path(tmp), rec, grid, orders, manifest, resume=False,
+                                 scheduler=scheduler, workers=workers, progress=progress,
+                                 label="zones", client=client)
+            return _assemble(grid, chunks, normalise)
+    out = Path(out)
+    chunks = _run_chunks(out, rec, grid, orders, manifest, resume=resume, scheduler=scheduler,
+                         workers=workers, progress=progress, label="zones", client=client)
+    zv = _assemble(grid, chunks, normalise)
+    write_zones(out, zv)
+    return zv
