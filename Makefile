@@ -4,18 +4,32 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+TASK ?= examples/tasks/seated_dashboard_reach.yaml
 
-.PHONY: demo test bench install clean lock
+.PHONY: demo test bench serve install system-deps clean lock
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --upgrade pip >/dev/null
+	$(PY) -m pip install --quiet --upgrade pip
 
-# Install the pinned set (requirements.lock), then the package itself in editable mode.
-$(STAMP): $(VENV)/bin/python pyproject.toml requirements.lock
-	$(PY) -m pip install -r requirements.lock
-	$(PY) -m pip install --no-deps -e .
+# The pinned set (requirements.lock), the package in editable mode, then the system tools the
+# tests use: Debian's chromium (browser tests of the viewer) and the Khronos glTF validator.
+$(STAMP): $(VENV)/bin/python pyproject.toml requirements.lock tools/gltf-validator/package-lock.json
+	$(PY) -m pip install --quiet -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps -e .
+	@$(MAKE) --no-print-directory system-deps
 	touch $(STAMP)
+
+system-deps:
+	@if ! command -v chromium >/dev/null 2>&1; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "installing Debian's chromium for the browser tests"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else echo "note: 'sudo apt-get install chromium' enables the viewer's browser tests"; fi; \
+	fi
+	@if command -v npm >/dev/null 2>&1; then \
+	  (cd tools/gltf-validator && npm ci --no-audit --no-fund --silent); \
+	else echo "note: npm not found; the glTF validator test will be skipped"; fi
 
 install: $(STAMP)
 
@@ -28,10 +42,15 @@ test: $(STAMP)
 bench: $(STAMP)
 	@for script in benchmarks/bench_*.py; do echo "== $$script"; $(PY) $$script || exit 1; done
 
+# The interactive viewer on the cockpit task: open http://127.0.0.1:8080
+serve: $(STAMP)
+	$(PY) -m vitruvian.cli serve $(TASK)
+
 # Regenerate the pinned set from pyproject.toml (maintainers only).
 lock:
-	$(PYTHON) -m venv /tmp/vitruvian-lock && /tmp/vitruvian-lock/bin/pip install -q ".[cli,plot,dev]" && \
+	rm -rf /tmp/vitruvian-lock && $(PYTHON) -m venv /tmp/vitruvian-lock && \
+	/tmp/vitruvian-lock/bin/pip install --quiet ".[all]" && \
 	/tmp/vitruvian-lock/bin/pip freeze --exclude vitruvian > requirements.lock
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache tools/gltf-validator/node_modules

@@ -1,14 +1,31 @@
-"""vitruvian: an open-source, optimisation-based virtual human for ergonomics and biomechanics."""
+"""vitruvian: an open-source, optimisation-based virtual human for ergonomics and biomechanics.
+
+>>> import vitruvian as vt
+>>> model = vt.Model.from_anthropometry(sex="female", percentile=5)
+>>> model.n_dof
+105
+"""
 
 from __future__ import annotations
 
+import importlib
+from typing import Any
+
 __version__ = "0.1.0"
 
-from vitruvian import errors
-
-__all__ = ["errors", "__version__"]
-
-from vitruvian import anthropometry, io, kinematics, measures, model
+from vitruvian import anthropometry, errors, io, kinematics, measures, model, posture
 from vitruvian.model import Model, State
 
-__all__ += ["anthropometry", "io", "kinematics", "measures", "model", "Model", "State"]
+# Subpackages loaded on first use (``vt.muscles``, ``vt.skin`` ...): some of them need optional
+# dependencies, and ``import vitruvian`` stays light.
+_LAZY = ("dynamics", "motion", "muscles", "physiology", "skin", "tissue", "viewer", "workspace")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return importlib.import_module(f"vitruvian.{name}")
+    raise AttributeError(f"module 'vitruvian' has no attribute {name!r}")
+
+
+__all__ = ["__version__", "anthropometry", "errors", "io", "kinematics", "measures", "model",
+           "posture", "Model", "State", *_LAZY]

@@ -304,104 +304,136 @@ class MotionProblem:
         return tau
 
     # ------------------------------------------------------------------ the NLP
-    def _build(self) -> None:
+    def _step_expressions(self) -> None:
+        """The per-step SX function: objective terms and constraints of one time step."""
         model = self.model
-        nf, ts = self.n_free, self.time_steps
-        x = casadi.SX.sym("P", self.n_variables)
-        X = casadi.reshape(x, self.n_rows, nf)
-        n_reach = len(self.reaches)
-        p_path = casadi.SX.sym("path", 3 * n_reach * ts)
-        p_scale = casadi.SX.sym("scale")
-        p_look = casadi.SX.sym("look_at", 3)
-        q0 = casadi.DM(self.q_initial[self.free_indices]).T     # 1 × nf
-        Qs = [casadi.mtimes(casadi.DM(NS), X) + casadi.mtimes(casadi.DM(N0), q0)
-              for NS, N0 in zip(self._NS, self._N0)]
-        terms = {o.name: casadi.SX(0) for o in self.objectives}
-        trapezoid = np.full(ts, 1.0 / (ts - 1)) * self.duration
-        trapezoid[[0, -1]] *= 0.5
+        nf, n_reach = self.n_free, len(self.reaches)
+        qf, dqf, ddqf = (casadi.SX.sym(name, nf) for name in ("q", "dq", "ddq"))
+        path = casadi.SX.sym("path", 3 * n_reach)
+        look = casadi.SX.sym("look_at", 3)
+        q = self._full(qf)
+        kin = Kinematics(model, q)
         normaliser = self._torque_normaliser()
-        g, lbg, ubg, kinds = [], [], [], []
+        terms = []
+        g_all, g_late = [], []         # constraints at every step / after the start
+        kinds_all, kinds_late = [], []
+        lb_all, ub_all, lb_late, ub_late = [], [], [], []
 
-        def add(kind: str, step: int, expr: Any, lower: float, upper: float) -> None:
+        def add(late: bool, kind: str, expr: Any, lower: float, upper: float) -> None:
             size = int(expr.numel())
-            g.append(expr)
-            lbg.extend([lower] * size)
-            ubg.extend([upper] * size)
-            kinds.extend([(kind, step)] * size)
+            (g_late if late else g_all).append(expr)
+            (kinds_late if late else kinds_all).extend([kind] * size)
+            (lb_late if late else lb_all).extend([lower] * size)
+            (ub_late if late else ub_all).extend([upper] * size)
 
+        tau_free = None
+        if self.dynamic:
+            tau, f, n = self._dynamics(q, self._full_rate(dqf), self._full_rate(ddqf), kin)
+            tau_free = casadi.vertcat(*[tau[int(i)] for i in self.free_indices])
+        for o in self.objectives:
+            if isinstance(o, TorqueEffort):
+                t_ = tau_free / casadi.DM(normaliser) if o.normalised else tau_free
+                terms.append(casadi.sumsqr(t_))
+            else:
+                terms.append(o.value(model, q, dofs=self.free_indices,
+                                     q_initial=casadi.DM(self.q_initial), look_at=look))
+        if self.dynamic and self.torque_limits:
+            limited = [(k, self.torque_limits[model.dofs[int(i)].name])
+                       for k, i in enumerate(self.free_indices)
+                       if model.dofs[int(i)].name in self.torque_limits]
+            if limited:
+                add(False, "torque", casadi.vertcat(*[tau_free[k] / lim for k, lim in limited]),
+                    -1.0, 1.0)
+        if self.balance:
+            A, b = polygon_halfplanes(self.support, self.zmp_margin)
+            weight = (model.total_mass + sum(getattr(ld, "mass", 0.0) for ld in self.loads)) \
+                * max(self.gravity, 1.0)
+            # A·zmp ≤ b  ⇔  A·(−n_y, n_x) − b f_z ≤ 0 when f_z > 0 (scaled by the weight)
+            add(False, "zmp", casadi.vertcat(*[(A[k, 0] * -n[1] + A[k, 1] * n[0] - b[k] * f[2])
+                                               / weight for k in range(len(b))]),
+                -casadi.inf, 0.0)
+            add(False, "vertical_force", f[2] / weight, 0.05, casadi.inf)
+        for r, reach in enumerate(self.reaches):
+            e = reach.position(kin) - path[3 * r:3 * r + 3]
+            add(True, f"path:{reach.key}", casadi.sumsqr(e) / self.path_tolerance**2,
+                -casadi.inf, 1.0)
+        if self.feet_supported:
+            for name, start in self.feet_start.items():
+                e = kin.position(name) - casadi.DM(start)
+                add(True, "feet", casadi.sumsqr(e) / self.feet_tolerance**2, -casadi.inf, 1.0)
         spheres = body_spheres(model) if (self.obstacles or self.self_collision) else []
-        pairs = collision_pairs(model, spheres) if self.self_collision else []
         free = set(int(i) for i in self.free_indices)
 
         def moves(k: int) -> set[int]:
             return set(model.ancestors(model.segment(spheres[k].segment).parent_dof)) & free
 
-        pairs = [(i, j) for i, j in pairs if moves(i) ^ moves(j) or
-                 (moves(i) and moves(j) and moves(i) != moves(j))]
         moving = [k for k in range(len(spheres)) if moves(k)]
-        if self.balance:
-            A, b = polygon_halfplanes(self.support, self.zmp_margin)
-        weight_total = model.total_mass * max(self.gravity, 1.0) + \
-            sum(getattr(ld, "mass", 0.0) for ld in self.loads) * max(self.gravity, 1.0)
-        tau_steps = []
-        for j in range(ts):
-            q = self._full(Qs[0][j, :].T)
-            kin = Kinematics(model, q)
-            for o in self.objectives:
-                if isinstance(o, _Objective):
-                    terms[o.name] += o.value(model, q, dofs=self.free_indices,
-                                             q_initial=casadi.DM(self.q_initial),
-                                             look_at=p_look) / ts
-            if self.dynamic:
-                dq, ddq = self._full_rate(Qs[1][j, :].T), self._full_rate(Qs[2][j, :].T)
-                tau, f, n = self._dynamics(q, dq, ddq, kin)
-                tau_free = casadi.vertcat(*[tau[int(i)] for i in self.free_indices])
-                tau_steps.append(tau_free)
-                for o in self.objectives:
-                    if isinstance(o, TorqueEffort):
-                        t_ = tau_free / casadi.DM(normaliser) if o.normalised else tau_free
-                        terms[o.name] += trapezoid[j] * casadi.sumsqr(t_)
-                if self.torque_limits:
-                    limited = [(k, self.torque_limits[model.dofs[int(i)].name])
-                               for k, i in enumerate(self.free_indices)
-                               if model.dofs[int(i)].name in self.torque_limits]
-                    add("torque", j, casadi.vertcat(*[tau_free[k] / lim for k, lim in limited]),
-                        -1.0, 1.0)
-                if self.balance:
-                    # A·zmp ≤ b  ⇔  A·(−n_y, n_x) − b f_z ≤ 0 for f_z > 0 (scaled by the weight)
-                    rows = [(A[k, 0] * -n[1] + A[k, 1] * n[0] - b[k] * f[2]) / weight_total
-                            for k in range(len(b))]
-                    add("zmp", j, casadi.vertcat(*rows), -casadi.inf, 0.0)
-                    add("vertical_force", j, f[2] / weight_total, 0.05, casadi.inf)
-            if j == 0 and self.rest_start and not self.dynamic:
-                continue          # q(0) is the given start posture: nothing to constrain
-            if j == 0:
-                continue
-            for r, reach in enumerate(self.reaches):
-                e = reach.position(kin) - p_path[3 * (r * ts + j):3 * (r * ts + j) + 3]
-                add(f"path:{reach.key}", j, casadi.sumsqr(e) / self.path_tolerance**2,
-                    -casadi.inf, 1.0)
-            if self.feet_supported:
-                for name, start in self.feet_start.items():
-                    e = kin.position(name) - casadi.DM(start)
-                    add("feet", j, casadi.sumsqr(e) / self.feet_tolerance**2, -casadi.inf, 1.0)
+        pairs = []
+        if self.self_collision:
+            for i, j in collision_pairs(model, spheres):
+                a = set(model.ancestors(model.segment(spheres[i].segment).parent_dof))
+                c = set(model.ancestors(model.segment(spheres[j].segment).parent_dof))
+                if (a ^ c) & free:
+                    pairs.append((i, j))
+        centres = {k: kin.position(spheres[k].segment, spheres[k].offset)
+                   for k in set(moving) | {i for pr in pairs for i in pr}}
+        for obstacle in self.obstacles:
             if moving:
-                centres = {k: kin.position(spheres[k].segment, spheres[k].offset)
-                           for k in set(moving) | {i for pr in pairs for i in pr}}
-                for obstacle in self.obstacles:
-                    add("obstacle", j, casadi.vertcat(*[
-                        obstacle.clearance(centres[k], spheres[k].radius) for k in moving]),
-                        0.0, casadi.inf)
-                if pairs:
-                    add("self_collision", j, casadi.vertcat(*[
-                        casadi.sumsqr(centres[a] - centres[c]) - (spheres[a].radius +
-                                                                  spheres[c].radius) ** 2
-                        for a, c in pairs]), 0.0, casadi.inf)
-        weighted = [o.weight * terms[o.name] for o in self.objectives]
+                add(True, "obstacle", casadi.vertcat(*[
+                    obstacle.clearance(centres[k], spheres[k].radius) for k in moving]),
+                    0.0, casadi.inf)
+        if pairs:
+            add(True, "self_collision", casadi.vertcat(*[
+                casadi.sumsqr(centres[a] - centres[c]) - (spheres[a].radius +
+                                                          spheres[c].radius) ** 2
+                for a, c in pairs]), 0.0, casadi.inf)
+        empty = casadi.SX(0, 1)
+        self._step = casadi.Function(
+            "vt_motion_step", [qf, dqf, ddqf, path, look],
+            [casadi.vertcat(*terms), casadi.vertcat(*g_all) if g_all else empty,
+             casadi.vertcat(*g_late) if g_late else empty])
+        self._step_layout = (kinds_all, lb_all, ub_all, kinds_late, lb_late, ub_late)
+
+    def _build(self) -> None:
+        self._step_expressions()
+        model = self.model
+        nf, ts = self.n_free, self.time_steps
+        n_reach = len(self.reaches)
+        x = casadi.MX.sym("P", self.n_variables)
+        X = casadi.reshape(x, self.n_rows, nf)
+        p_path = casadi.MX.sym("path", 3 * n_reach, ts)
+        p_scale = casadi.MX.sym("scale")
+        p_look = casadi.MX.sym("look_at", 3)
+        q0 = casadi.DM(self.q_initial[self.free_indices]).T     # 1 × nf
+        Qs = [(casadi.mtimes(casadi.DM(casadi.sparsify(casadi.DM(NS))), X)
+               + casadi.mtimes(casadi.DM(N0), q0)).T for NS, N0 in zip(self._NS, self._N0)]
+        mapped = self._step.map(ts, "serial")
+        terms, g_all, g_late = mapped(Qs[0], Qs[1], Qs[2], p_path, casadi.repmat(p_look, 1, ts))
+        average = np.full(ts, 1.0 / ts)
+        trapezoid = np.full(ts, 1.0 / (ts - 1)) * self.duration
+        trapezoid[[0, -1]] *= 0.5
+        weighted = []
+        for k, o in enumerate(self.objectives):
+            w = trapezoid if isinstance(o, TorqueEffort) else average
+            weighted.append(o.weight * casadi.mtimes(terms[k, :], casadi.DM(w)))
         objective = sum(weighted[1:], weighted[0])
-        p = casadi.vertcat(p_path, p_scale, p_look)
-        g_all = casadi.vertcat(*g) if g else casadi.SX(0, 1)
-        self._nlp = {"x": x, "p": p, "f": p_scale * objective, "g": g_all}
+        kinds_all, lb_all, ub_all, kinds_late, lb_late, ub_late = self._step_layout
+        g, lbg, ubg, kinds = [], [], [], []
+        if kinds_all:
+            g.append(casadi.vec(g_all))
+            for j in range(ts):
+                lbg += lb_all
+                ubg += ub_all
+                kinds += [(k, j) for k in kinds_all]
+        if kinds_late:
+            g.append(casadi.vec(g_late[:, 1:]))
+            for j in range(1, ts):
+                lbg += lb_late
+                ubg += ub_late
+                kinds += [(k, j) for k in kinds_late]
+        p = casadi.vertcat(casadi.vec(p_path), p_scale, p_look)
+        g_expr = casadi.vertcat(*g) if g else casadi.MX(0, 1)
+        self._nlp = {"x": x, "p": p, "f": p_scale * objective, "g": g_expr}
         self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
         self._kinds = kinds
         lower = model.lower[self.free_indices]
@@ -409,8 +441,8 @@ class MotionProblem:
         self._lbx = np.repeat(lower, self.n_rows)      # column-major: DOF-major blocks
         self._ubx = np.repeat(upper, self.n_rows)
         self._terms_fn = casadi.Function("vt_motion_terms", [x, p],
-                                         [casadi.vertcat(*weighted), g_all])
-        # Per-step helpers: end-effector positions and Jacobians (initial guess).
+                                         [casadi.vertcat(*weighted), g_expr])
+        # Per-step helper: end-effector positions and Jacobians (initial guess).
         qf = casadi.SX.sym("q_free", nf)
         kin = Kinematics(model, self._full(qf))
         pos = casadi.vertcat(*[r.position(kin) for r in self.reaches]) if self.reaches else \
@@ -437,7 +469,8 @@ class MotionProblem:
                                            self.via.get(k, ())) for k in keys}
 
     def _parameters(self, paths: Mapping[str, MinimumJerkPath], scale: float) -> np.ndarray:
-        blocks = [paths[r.key].evaluate(self.s).ravel() for r in self.reaches]
+        blocks = [np.hstack([paths[r.key].evaluate(self.s) for r in self.reaches]).ravel()] \
+            if self.reaches else []
         look = self.look_at if self.look_at is not None else (
             paths[self.reaches[0].key].points[-1] if self.reaches else np.array([1.0, 0, 1.6]))
         return np.concatenate(blocks + [[scale], look])
@@ -461,7 +494,7 @@ class MotionProblem:
                     "ipopt.mu_strategy": "adaptive", "error_on_fail": False,
                     "ipopt.hessian_approximation": hessian}
             opts.update({f"ipopt.{k}": v for k, v in options.extra.items()})
-            solver, compiled = ipopt_solver(f"vt_motion_{id(self) % 100000}", self._nlp, opts,
+            solver, compiled = ipopt_solver("vt_motion", self._nlp, opts,
                                             compile=options.compile)
             self._solver = (key, solver)
             self._compiled = compiled

@@ -13,7 +13,7 @@ import numpy as np
 from vitruvian.errors import MissingDependency, ModelError
 from vitruvian.skin.shape import BodyShape
 
-BLOCK = 16          # cells per block edge
+BLOCK = 24          # cells per block edge
 
 
 def _skimage():
@@ -52,7 +52,7 @@ def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False,
     b_lo_all = lo + bidx * BLOCK * voxel
     centres = b_lo_all + 0.5 * BLOCK * voxel
     f_centre = shape.evaluate(centres) if skip_far else np.zeros(len(centres))
-    coarse = grid[::4]                        # every 4th sample: 5 × 5 × 5 per block
+    coarse = grid[:: BLOCK // 4]               # 5 × 5 × 5 coarse samples per block
     for (bi, bj, bk), b_lo, f_c in zip(bidx, b_lo_all, f_centre):
         if skip_far and 1.5 * half_diag < abs(f_c) < 1.0:   # 1e3: no primitive at the centre
             continue
@@ -63,7 +63,7 @@ def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False,
         # Coarse look first (a subset of the fine samples): mesh the block only if the field
         # changes sign there or comes within 2.5 coarse spacings of zero.
         fc = shape.evaluate_grid((b_lo[0] + coarse, b_lo[1] + coarse, b_lo[2] + coarse), ids)
-        if not _exhaustive and (fc.min() > 0 or fc.max() < 0) and np.abs(fc).min() > 10 * voxel:
+        if not _exhaustive and (fc.min() > 0 or fc.max() < 0) and np.abs(fc).min() > 0.7 * BLOCK * voxel:
             continue
         f = shape.evaluate_grid((b_lo[0] + grid, b_lo[1] + grid, b_lo[2] + grid), ids)
         if f.min() >= 0 or f.max() <= 0:

@@ -29,7 +29,7 @@ deg = math.radians
 # (DEFAULT). Applied to both sides (the model's sign convention is anatomical).
 BIND_JOINTS: dict[str, float] = {
     "shoulder_abduction": deg(40.0),
-    "hip_abduction": deg(3.0),
+    "hip_abduction": deg(4.0),
     "index_mcp_abduction": deg(7.0),
     "middle_mcp_abduction": deg(0.0),
     "ring_mcp_abduction": deg(7.0),
@@ -237,9 +237,12 @@ class BodyShape:
                 rng.append(slice(a, b))
             if any(r.stop <= r.start for r in rng):
                 continue
-            X, Y, Z = np.meshgrid(xs[rng[0]], ys[rng[1]], zs[rng[2]], indexing="ij")
-            pts = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]).astype(np.float32)
-            d = prim.distance(pts).reshape(X.shape).astype(np.float64)
+            sx, sy, sz = xs[rng[0]], ys[rng[1]], zs[rng[2]]
+            pts = np.empty((len(sx), len(sy), len(sz), 3), np.float32)
+            pts[..., 0] = sx[:, None, None]
+            pts[..., 1] = sy[None, :, None]
+            pts[..., 2] = sz[None, None, :]
+            d = prim.distance(pts.reshape(-1, 3)).reshape(pts.shape[:3]).astype(np.float64)
             box = out[rng[0], rng[1], rng[2]]
             out[rng[0], rng[1], rng[2]] = d if first else smooth_union(box, d, prim.blend)
             first = False
@@ -487,8 +490,9 @@ def _leg(model, side, sy, H, g, radius, origin0, tip0, cone, ellipsoid):
     # The lateral skin of the thigh stays inside D&C's hip width 0.191 H (DEFAULT 0.004 H inset).
     top = np.array([Hj[0] - 0.004 * H, sy * (0.0955 * H - r_th - 0.004 * H), Hj[2] - 0.045 * H])
     cone(f"{side}_thigh", top, K + np.array([0, 0, 0.03 * H]), r_th, r_kn * 0.95, 0.03 * H)
-    ellipsoid(f"{side}_thigh", np.array([Hj[0] + 0.012 * H, y, Hj[2] - 0.12 * H]),
-              [r_th * 0.75, r_th * 0.8, 0.09 * H], 0.02 * H)             # quadriceps
+    ellipsoid(f"{side}_thigh", np.array([Hj[0] + 0.012 * H, y + sy * 0.006 * H,
+                                         Hj[2] - 0.12 * H]),
+              [r_th * 0.75, r_th * 0.7, 0.09 * H], 0.02 * H)             # quadriceps
     ellipsoid(f"{side}_shank", K + np.array([0.004 * H, 0, 0.004 * H]),
               [r_kn * 0.95, r_kn * 0.92, r_kn * 1.1], 0.015 * H)        # knee
     cone(f"{side}_shank", K, A + np.array([0, 0, 0.012 * H]), r_kn * 0.85, r_an, 0.015 * H)

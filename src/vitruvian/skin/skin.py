@@ -18,7 +18,7 @@ from vitruvian.skin import mesh as _mesh
 from vitruvian.skin.shape import body_shape
 from vitruvian.skin.weights import bone_heat_weights
 
-SKIN_VERSION = 3            # bump when the shape or the pipeline changes (invalidates caches)
+SKIN_VERSION = 5            # bump when the shape or the pipeline changes (invalidates caches)
 DEFAULT_TARGET_FACES = 30_000
 
 

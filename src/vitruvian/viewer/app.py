@@ -381,7 +381,8 @@ def _task_data(task: str | Path | dict | None) -> tuple[dict, Path | None]:
     return data, path.parent
 
 
-def status_html(frame: Frame | None, rate: float, compiled: bool) -> str:
+def status_html(frame: Frame | None, rate: float, compiled: bool,
+                optimised: dict[str, float] | None = None) -> str:
     if frame is None:
         return '<div id="vt-status" data-status="starting">starting…</div>'
     colour = "#1f8a4c" if frame.ok else "#c0392b"
@@ -402,4 +403,22 @@ def status_html(frame: Frame | None, rate: float, compiled: bool) -> str:
             f'<span style="color:#888">({fast})</span></div>'
             f'<table style="width:100%;font-size:0.95em" id="vt-errors">'
             f'<tr><td style="color:#888">target</td><td style="color:#888;text-align:right">'
-            f'error</td></tr>{errors}</table></div>')
+            f'error</td></tr>{errors}</table>{_measures_html(frame, optimised or {})}</div>')
+
+
+_SHORT = {"discomfort": "discomfort", "joint_displacement": "displacement", "effort": "effort",
+          "delta_potential_energy": "ΔPE [J]", "vision": "vision"}
+
+
+def _measures_html(frame: Frame, optimised: dict[str, float]) -> str:
+    cells = []
+    for name, label in _SHORT.items():
+        value = frame.measures.get(name)
+        if value is None:
+            continue
+        style = "font-weight:600;color:#266eb4" if name in optimised else "color:#555"
+        cells.append(f"<tr><td style='{style}'>{label}{' ★' if name in optimised else ''}"
+                     f"</td><td style='text-align:right;{style}' id='vt-live-{name}'>"
+                     f"{value:.4g}</td></tr>")
+    return ("<table id='vt-live-measures' style='width:100%;font-size:0.95em;"
+            "border-top:1px solid #eee;margin-top:2px'>" + "".join(cells) + "</table>")

@@ -375,7 +375,8 @@ class Panel:
 
         with self._lock:
             frame = self.app.session.last
-            self.status.content = status_html(frame, self.app.rate(), self.app.session.compiled)
+            self.status.content = status_html(frame, self.app.rate(), self.app.session.compiled,
+                                              dict(self.app.task.spec.measures))
             self.measure_table.content = self._measure_html()
             self._last_refresh = time.perf_counter()
 

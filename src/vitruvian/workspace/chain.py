@@ -135,6 +135,18 @@ class Chain:
     def side(self) -> str:
         return "left" if "left_arm" in self.groups else "right"
 
+    def synergies(self) -> list[list[int]]:
+        """Chain positions of joints that move together in the sampling: the spine levels'
+        flexion, lateral bending and axial rotation."""
+        names = [self.model.dof_names[i] for i in self.indices]
+        spine = set(self.model.groups["spine"]) if "spine" in self.groups else set()
+        out = []
+        for motion in ("flexion", "lateral_bending", "axial_rotation"):
+            group = [k for k, nm in enumerate(names) if nm in spine and nm.endswith(motion)]
+            if len(group) > 1:
+                out.append(group)
+        return out
+
     def full_q(self, x: np.ndarray) -> np.ndarray:
         """Whole postures (N, n_dof) for free values (N, n)."""
         x = np.atleast_2d(x)

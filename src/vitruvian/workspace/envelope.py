@@ -37,11 +37,17 @@ def sample_joints(chain: ChainLike, n: int, *, seed: int = 0,
     lower or upper limit with probability ``limit_probability`` (half each)."""
     rng = np.random.default_rng(seed)
     lo, hi = chain.lower, chain.upper
-    x = rng.uniform(lo, hi, (n, len(lo)))
+    s = rng.random((n, len(lo)))                        # normalised joint values in [0, 1]
     u = rng.random((n, len(lo)))
-    x = np.where(u < limit_probability / 2, lo, x)
-    x = np.where((u >= limit_probability / 2) & (u < limit_probability), hi, x)
-    return x
+    s = np.where(u < limit_probability / 2, 0.0, s)
+    s = np.where((u >= limit_probability / 2) & (u < limit_probability), 1.0, s)
+    # Synergies (e.g. the same bending at every spine level): in half of the samples the
+    # joints of a synergy share one normalised value — the envelope's extremes need the
+    # levels to bend together, which independent draws almost never do.
+    for group in getattr(chain, "synergies", lambda: [])():
+        shared = rng.random(n) < 0.5
+        s[np.ix_(shared, group)] = s[shared][:, [group[0]]]
+    return lo + s * (hi - lo)
 
 
 def sample_reach(chain: ChainLike, samples: int, *, seed: int = 0,
@@ -65,7 +71,8 @@ def occupancy_from_points(points: np.ndarray, resolution: float, *,
     occ = np.zeros(shape, bool)
     occ[tuple(ijk.T)] = True
     structure = ndimage.generate_binary_structure(len(shape), 1)
-    occ = ndimage.binary_closing(occ, structure, iterations=1, border_value=0)
+    occ = np.pad(occ, 2)
+    occ = ndimage.binary_closing(occ, structure, iterations=2, border_value=0)[(slice(2, -2),) * occ.ndim]
     occ = ndimage.binary_fill_holes(occ)
     return grid, occ
 
@@ -198,7 +205,7 @@ def envelope_from_points(points: np.ndarray, *, resolution: float, chain: str = 
     return ReachEnvelope(chain, label, grid, occ, boundary, vertices, faces, anchor, token)
 
 
-def reach_envelope(chain: ChainLike, *, resolution: float = 0.025, samples: int = 150_000,
+def reach_envelope(chain: ChainLike, *, resolution: float = 0.025, samples: int = 100_000,
                    seed: int = 0, limit_probability: float = 0.3, refine: int = 8,
                    refine_samples: int = 4000, scheduler: Any = None,
                    workers: int | None = None, progress: bool = False) -> ReachEnvelope:

@@ -114,11 +114,14 @@ def recipe_from_task(task) -> ZoneRecipe:
 
 
 # --------------------------------------------------------------------------- worker side
-_PROBLEMS: dict[str, Any] = {}
+_PROBLEMS: dict[tuple, Any] = {}
 
 
 def _problem(rec: ZoneRecipe):
-    key = rec.token()
+    # one problem per thread: compiled functions reuse their work buffers (not thread-safe)
+    import threading
+
+    key = (rec.token(), threading.get_ident())
     if key not in _PROBLEMS:
         problem = rec.build()
         # Two solves: later reports then always use the compiled path (identical numbers

@@ -1,0 +1,82 @@
+"""Browser fixtures: one in-process viewer on a free localhost port, Debian's chromium driven
+by Playwright (never `playwright install`: the system browser is used)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+ROOT = Path(__file__).resolve().parents[2]
+TASK = ROOT / "examples" / "tasks" / "seated_dashboard_reach.yaml"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+VIEWPORT = {"width": 1400, "height": 860}
+SHOTS = Path(os.environ.get("VITRUVIAN_SCREENSHOTS", ROOT / "out" / "viewer-tests"))
+
+if not Path(CHROMIUM).exists():
+    pytest.skip(f"browser tests need Debian's chromium at {CHROMIUM} "
+                "(apt-get install -y chromium)", allow_module_level=True)
+playwright_sync = pytest.importorskip("playwright.sync_api",
+                                      reason="browser tests need the playwright package")
+pytest.importorskip("viser", reason="the viewer needs viser (vitruvian[viewer])")
+
+
+@pytest.fixture(scope="session")
+def app(tmp_path_factory):
+    from vitruvian.viewer import ViewerApp
+
+    viewer = ViewerApp(TASK, port=0, output=tmp_path_factory.mktemp("viewer-out"))
+    assert viewer.session.wait_compiled(300)
+    viewer.wait_idle()
+    yield viewer
+    viewer.close()
+
+
+@pytest.fixture(scope="session")
+def browser():
+    profile = tempfile.mkdtemp(prefix="vitruvian-chromium-")
+    with playwright_sync.sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            profile, executable_path=CHROMIUM, args=ARGS, headless=True, viewport=VIEWPORT)
+        yield context
+        context.close()
+    shutil.rmtree(profile, ignore_errors=True)
+
+
+class Tab:
+    """A page of the viewer with its console errors and any request that left localhost."""
+
+    def __init__(self, page, url: str) -> None:
+        self.page, self.url = page, url
+        self.errors: list[str] = []
+        self.external: list[str] = []
+        page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: self.errors.append(str(e)))
+        page.route("**/*", self._route)
+
+    def _route(self, route) -> None:
+        url = route.request.url
+        if url.startswith(("http://127.0.0.1", "ws://127.0.0.1", "data:", "blob:")):
+            route.continue_()
+        else:
+            self.external.append(url)
+            route.abort()
+
+    def open(self) -> "Tab":
+        self.page.goto(self.url)
+        self.page.wait_for_selector("#vt-status", timeout=60_000)
+        self.page.wait_for_selector("canvas", timeout=60_000)
+        return self
+
+
+@pytest.fixture
+def tab(app, browser):
+    page = browser.new_page()
+    t = Tab(page, app.url).open()
+    yield t
+    page.close()
