@@ -67,6 +67,13 @@ class DenseSQP:
         self.eq = np.flatnonzero(self.lbg == self.ubg)
         self.lo = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.lbg))
         self.up = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.ubg))
+        # QP constraint matrix [J_eqᵀ, J_loᵀ, −J_upᵀ, I, −I]: the bound columns never change
+        rows = self.eq.size + self.lo.size + self.up.size
+        self._C = np.zeros((self.n, rows + 2 * self.n))
+        self._C[:, rows:rows + self.n] = np.eye(self.n)
+        self._C[:, rows + self.n:] = -np.eye(self.n)
+        self._rows = rows
+        self._rho = 0.0          # the last regularisation that worked (tried first)
 
     def _convexify(self, H: np.ndarray, J_eq: np.ndarray) -> tuple[np.ndarray | None, float]:
         """A positive-definite matrix with the same QP solution where possible.
@@ -75,19 +82,28 @@ class DenseSQP:
         exact-Hessian SQP step whenever the reduced Hessian is positive definite), then a
         diagonal shift as the last resort.
         """
+        JtJ = J_eq.T @ J_eq if J_eq.size else None
+        if self._rho > 0.0 and JtJ is not None:
+            try:
+                G = H + self._rho * JtJ
+                np.linalg.cholesky(G)
+                return G, self._rho
+            except np.linalg.LinAlgError:
+                pass
         try:
             np.linalg.cholesky(H)
+            self._rho = 0.0
             return H, 0.0
         except np.linalg.LinAlgError:
             pass
         scale = max(1.0, float(np.max(np.abs(np.diag(H)))))
-        if J_eq.size:
-            JtJ = J_eq.T @ J_eq
+        if JtJ is not None:
             rho = scale / max(float(np.max(np.diag(JtJ))), 1e-12) * 1e-3
             for _ in range(4):   # beyond this Cholesky "succeeds" only by round-off
                 G = H + rho * JtJ
                 try:
                     np.linalg.cholesky(G)
+                    self._rho = rho
                     return G, rho
                 except np.linalg.LinAlgError:
                     rho *= 10.0
@@ -105,7 +121,6 @@ class DenseSQP:
         ng = self.lbg.size
         lam = np.zeros(ng) if lam0 is None or len(lam0) != ng else np.array(lam0, dtype=float)
         nu = 1.0
-        eye = np.eye(self.n)
         eq, lo, up = self.eq, self.lo, self.up
         meq = eq.size
         for iteration in range(1, max_iterations + 1):
@@ -117,7 +132,11 @@ class DenseSQP:
             if G is None:
                 return SQPOutcome(x, lam, False, iteration, "Hessian regularisation failed")
             # quadprog: min ½ dᵀG d − aᵀd  s.t.  Cᵀd ≥ b, the first meq rows as equalities
-            C = np.hstack([J[eq].T, J[lo].T, -J[up].T, eye, -eye])
+            C = self._C
+            if lo.size or up.size:
+                C[:, :self._rows] = np.hstack([J[eq].T, J[lo].T, -J[up].T])
+            else:
+                C[:, :meq] = J.T
             b_lo, b_up = self.lbg[lo] - g[lo], g[up] - self.ubg[up]
             # Far from the targets the linearised constraints may be inconsistent with the
             # bounds: relax them (Powell) by theta until the QP has a solution.
@@ -157,7 +176,7 @@ class DenseSQP:
             x = x_trial
             lam = lam + t * (lam_new - lam)
             # Quadratic convergence: a full step this small leaves an error of its square.
-            if t == 1.0 and step <= 1e-7 and np.max(violation_t, initial=0.0) <= \
+            if t == 1.0 and step <= 1e-6 and np.max(violation_t, initial=0.0) <= \
                     constraint_tolerance:
                 return SQPOutcome(x, lam, True, iteration, "converged")
         return SQPOutcome(x, lam, False, max_iterations, "maximum iterations")
