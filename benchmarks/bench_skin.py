@@ -6,6 +6,7 @@ Budgets: skin generation with weights ≤ 10 s; re-posing the full mesh by LBS �
 
 from __future__ import annotations
 
+import os
 import statistics
 import sys
 import time
@@ -14,27 +15,35 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_report, markdown_table  # noqa: E402
+from _machine import machine_report, markdown_table
 
-import vitruvian as vt  # noqa: E402
-from vitruvian.skin import build_skin, render_posture  # noqa: E402
+import vitruvian as vt
+from vitruvian.skin import build_skin, render_posture
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
+CPU: list[float] = []
+
+
 def timed(fn, repeat: int) -> list[float]:
+    """Wall times [s]; the process CPU times go to ``CPU`` (the machine may be shared)."""
     out = []
+    CPU.clear()
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         fn()
         out.append(time.perf_counter() - start)
+        CPU.append(time.process_time() - cpu)
     return out
 
 
 def row(name: str, times: list[float], unit: str, scale: float, budget: str) -> list[object]:
     med = statistics.median(times) * scale
     p90 = float(np.percentile(times, 90)) * scale
-    return [name, f"{med:.3g} {unit}", f"{p90:.3g} {unit}", budget, len(times)]
+    cpu = statistics.median(CPU) * scale
+    return [name, f"{med:.3g} {unit}", f"{p90:.3g} {unit}", f"{cpu:.3g} {unit}", budget,
+            len(times)]
 
 
 def main() -> None:
@@ -69,9 +78,11 @@ def main() -> None:
     rows.append(row("render 1280×720 iso, solid, no relax",
                     timed(lambda: render_posture(model, state, skin=skin, relax=False), 5), "s",
                     1, "≤ 2 s"))
-    print(markdown_table(["case", "median", "p90", "budget", "runs"], rows))
+    print(markdown_table(["case", "median (wall)", "p90 (wall)", "median (CPU)", "budget",
+                          "runs"], rows))
     print()
     print(f"mesh: {skin.n_vertices} vertices, {skin.n_faces} triangles")
+    print(f"- load average during the run: {os.getloadavg()[0]:.1f} (cores: {os.cpu_count()})")
     print(machine_report(("skimage", "fast_simplification", "trimesh")))
 
 

@@ -3,6 +3,7 @@ and 2 local Dask workers.  Targets: envelope ≤ 5 s, zones ≤ 10 s (2-core mac
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 import tempfile
@@ -32,15 +33,23 @@ def main() -> None:
     rec = ws.recipe(model)
     ws.cached_envelope(rec.chain())
     times = {}
-    for workers in (1, 2):
+    for scheduler, workers in (("sync", None), ("threads", 1), ("threads", 2), ("local", 1),
+                               ("local", 2)):
         out = Path(tempfile.mkdtemp())
         t = time.perf_counter()
-        zv = ws.zones(rec, out, shape=20, scheduler="local", workers=workers)
-        times[workers] = time.perf_counter() - t
+        zv = ws.zones(rec, out, shape=20, scheduler=scheduler, workers=workers)
+        times[scheduler, workers] = time.perf_counter() - t
         shutil.rmtree(out)
-        rows.append([f"zones 20×20×20, {workers} worker(s)", f"{times[workers]:.1f} s",
+        what = "in process, no Dask" if scheduler == "sync" else \
+            f"Dask {'processes' if scheduler == 'local' else 'threads'}, {workers} worker(s)"
+        rows.append([f"zones 20×20×20, {what}", f"{times[scheduler, workers]:.1f} s",
                      "≤ 10 s", f"{int(zv.reachable.sum())} solved points"])
-    rows.append(["speed-up 1 → 2 workers", f"{times[1] / times[2]:.2f}×", "", ""])
+    for scheduler in ("threads", "local"):
+        rows.append([f"speed-up 1 → 2 workers ({scheduler})",
+                     f"{times[scheduler, 1] / times[scheduler, 2]:.2f}×", "", ""])
+    load = os.getloadavg()
+    rows.append(["load average during the run (1/5/15 min)",
+                 " / ".join(f"{v:.1f}" for v in load), "", "other jobs on the 2 cores"])
     print(machine_report())
     print(markdown_table(["case", "time", "target", "note"], rows))
 

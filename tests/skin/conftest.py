@@ -39,7 +39,7 @@ def skin_cache(tmp_path_factory, male50):
 
     model, skin = male50
     folder = tmp_path_factory.mktemp("skin-cache")
-    key = _cache_key(model, model.anthropometry.stature / 500.0, DEFAULT_TARGET_FACES)
+    key = _cache_key(model, model.anthropometry.stature / 450.0, DEFAULT_TARGET_FACES)
     skin.to_npz(folder / f"skin-{key}.npz")
     return folder
 

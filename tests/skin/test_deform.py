@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import vitruvian as vt
+from tests.skin.conftest import EXTREMES, posture
 from vitruvian.skin import deform, quality
 from vitruvian.skin.relax import relax_creases
-from tests.skin.conftest import EXTREMES, posture
 
 # Stated bound on edge stretch (posed / rest edge length) at the extreme postures below.
 STRETCH_MIN, STRETCH_MAX = 0.01, 6.0

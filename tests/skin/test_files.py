@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import vitruvian as vt
+from tests.skin.conftest import posture
 from vitruvian.io.gltf import C, read_motion, write_glb
 from vitruvian.io.mesh_files import write_obj, write_stl
-from tests.skin.conftest import posture
 
 ROOT = Path(__file__).resolve().parents[2]
 VALIDATOR = ROOT / "tools" / "gltf-validator"

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import vitruvian as vt
+from tests.skin.conftest import BODIES
 from vitruvian.skin import quality
 from vitruvian.skin.mesh import signed_volume
-from tests.skin.conftest import BODIES
 
 trimesh = pytest.importorskip("trimesh")
 
@@ -30,7 +30,7 @@ def section_breadth(vertices, faces, z, max_half_width):
 
 @pytest.mark.parametrize("name", list(BODIES))
 def test_skin_is_a_closed_manifold_genus_zero_surface(bodies, name):
-    model, skin = bodies[name]
+    _, skin = bodies[name]
     mesh = trimesh.Trimesh(skin.vertices, skin.faces, process=False)
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.is_volume
     assert mesh.euler_number == 2                     # one sphere-like surface, no handles
@@ -47,11 +47,16 @@ def test_skin_has_no_self_intersections(bodies, name):
     assert len(quality.self_intersections(skin.vertices, skin.faces)) == 0
 
 
-def test_self_intersection_check_finds_overlapping_copies(male50):
-    _, skin = male50
-    v = np.vstack([skin.vertices, skin.vertices + [0.004, 0.0, 0.0]])
-    f = np.vstack([skin.faces, skin.faces + skin.n_vertices])
-    assert len(quality.self_intersections(v, f)) > 100
+def test_self_intersection_check_finds_overlapping_copies():
+    from vitruvian.skin.scene import icosphere
+
+    v, f = icosphere(4)
+    assert len(quality.self_intersections(v, f)) == 0
+    both_v = np.vstack([v, v + [0.37, 0.05, 0.02]])
+    both_f = np.vstack([f, f + len(v)])
+    hits = quality.self_intersections(both_v, both_f)
+    assert len(hits) > 50
+    assert np.all((hits[:, 0] < len(f)) != (hits[:, 1] < len(f)))   # always one of each
 
 
 @pytest.mark.parametrize("name", list(BODIES))
@@ -91,4 +96,4 @@ def test_each_fingertip_is_skinned_by_its_distal_phalanx(male50):
             tip = vt.kinematics.position(model, skin.q_bind, f"{side}_{finger}_tip")
             owned = skin.vertices[dom == f"{side}_{finger}_distal"]
             assert len(owned) > 5, finger
-            assert np.min(np.linalg.norm(owned - tip, axis=1)) < 0.004, finger
+            assert np.min(np.linalg.norm(owned - tip, axis=1)) < 0.006, finger

@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[2]
 TASK = ROOT / "examples" / "tasks" / "seated_dashboard_reach.yaml"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-VIEWPORT = {"width": 1400, "height": 860}
+VIEWPORT = {"width": 1000, "height": 640}
 SHOTS = Path(os.environ.get("VITRUVIAN_SCREENSHOTS", ROOT / "out" / "viewer-tests"))
 
 if not Path(CHROMIUM).exists():
@@ -30,7 +30,9 @@ pytest.importorskip("viser", reason="the viewer needs viser (vitruvian[viewer])"
 def app(tmp_path_factory):
     from vitruvian.viewer import ViewerApp
 
-    viewer = ViewerApp(TASK, port=0, output=tmp_path_factory.mktemp("viewer-out"))
+    # shadows off: the software WebGL of a headless browser renders twice as fast
+    viewer = ViewerApp(TASK, port=0, output=tmp_path_factory.mktemp("viewer-out"),
+                       shadows=False)
     assert viewer.session.wait_compiled(300)
     viewer.wait_idle()
     yield viewer

@@ -125,10 +125,9 @@ def test_dragging_the_gizmo_with_the_mouse_moves_the_fingertip(app, browser):
     mouse = tab.page.mouse
     mouse.move(*along)
     mouse.down()
-    for k in range(1, 13):
-        mouse.move(along[0], along[1] - 6 * k, steps=2)
-        time.sleep(0.03)
-        if k == 6:
+    for k in range(1, 7):
+        mouse.move(along[0], along[1] - 12 * k)
+        if k == 3:
             SHOTS.mkdir(parents=True, exist_ok=True)
             tab.page.screenshot(path=str(SHOTS / "drag.png"))
     mouse.up()
@@ -176,7 +175,9 @@ def test_a_bad_task_file_shows_an_error_and_the_server_carries_on(app, tab, tmp_
     bad = tmp_path / "bad.yaml"
     bad.write_text("human: {sex: robot}\ntargets: []\n")
     tab.page.get_by_role("tab", name="Files").click()
-    field = tab.page.get_by_label("Task file").first
+    field = tab.page.locator("input[type=text]").filter(
+        has=tab.page.locator("xpath=self::*[contains(@value, '.yaml')]")).first
+    field = tab.page.locator("input[value$='.yaml']").first
     field.fill(str(bad))
     field.press("Enter")
     tab.page.get_by_role("button", name="Load task file").click()

@@ -124,3 +124,22 @@ def test_bad_input():
         ws.box_grid((0, 0, 0), (1, 0, 1), resolution=0.1)
     with pytest.raises(InputError, match="resolution"):
         ws.reach_envelope(ws.chain_from_spec(model, "right_arm"), resolution=0)
+
+
+def test_library_is_cached_on_disk(tmp_path, monkeypatch):
+    import time
+
+    from vitruvian.workspace import library
+
+    monkeypatch.setattr(library, "cache_dir", lambda: tmp_path)
+    env = ws.library_envelope("female", 5, chain="right_arm")
+    files = list(tmp_path.glob("reach-*.npz"))
+    assert len(files) == 1
+    t = time.perf_counter()
+    again = ws.library_envelope("female", 5, chain="right_arm")
+    assert time.perf_counter() - t < 1.0
+    np.testing.assert_array_equal(again.occupancy, env.occupancy)
+    assert "female" in env.label and env.chain == "right_arm"
+    # the 95th-percentile male reaches farther than the 5th-percentile female
+    big = ws.library_envelope("male", 95, chain="right_arm")
+    assert big.max_reach() > env.max_reach() + 0.05

@@ -149,3 +149,39 @@ def test_cli_zones_example_and_errors(tmp_path):
                               "-o", str(tmp_path / "r.stl")])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "r.stl").stat().st_size > 1000
+
+
+def test_chunk_results_do_not_depend_on_history(model):
+    from vitruvian.workspace.zones import solve_points
+
+    rec = ws.recipe(model)
+    a = np.array([[0.40, -0.30, 1.10], [0.45, -0.30, 1.10], [0.45, -0.25, 1.15]])
+    b = np.array([[0.20, -0.50, 1.40], [0.60, -0.10, 0.90]])
+    first = solve_points(rec, a)
+    solve_points(rec, b)
+    again = solve_points(rec, a)
+    for k in first:
+        np.testing.assert_array_equal(first[k], again[k])
+
+
+def test_cli_population_from_csv(tmp_path):
+    from typer.testing import CliRunner
+
+    from vitruvian.cli import app
+
+    csv = tmp_path / "people.csv"
+    csv.write_text("sex,percentile,stature,body_mass\nmale,50,,\nfemale,,1.60,55\n")
+    assert ws.read_bodies(csv) == [{"sex": "male", "percentile": 50.0},
+                                   {"sex": "female", "stature": 1.60, "body_mass": 55.0}]
+    bad = tmp_path / "bad.csv"
+    bad.write_text("sex,stature\nmale,tall\n")
+    with pytest.raises(InputError, match="line 2"):
+        ws.read_bodies(bad)
+    res = CliRunner().invoke(app, ["population", "--bodies", str(csv), "--shape", "3",
+                                   "--scheduler", "sync", "--no-progress", "-o",
+                                   str(tmp_path / "pop")])
+    assert res.exit_code == 0, res.output
+    lines = (tmp_path / "pop" / "accommodation.csv").read_text().splitlines()
+    assert len(lines) == 1 + 27
+    shares = {float(line.split(",")[3]) for line in lines[1:]}
+    assert shares <= {0.0, 0.5, 1.0}

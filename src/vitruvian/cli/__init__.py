@@ -20,7 +20,8 @@ except ImportError as err:  # pragma: no cover - exercised only without the extr
     raise MissingDependency("the vitruvian command line", "cli", err) from err
 
 # Modules under vitruvian.cli, each with register(app: typer.Typer).
-COMMAND_MODULES = ["model_commands", "export", "posture", "heart", "stress", "muscles", "skin_commands", "serve", "workspace"]
+COMMAND_MODULES = ["model_commands", "export", "posture", "heart", "stress", "muscles", "skin_commands", "serve", "workspace",
+                   "motion"]
 
 
 class VitruvianCommandGroup(TyperGroup):

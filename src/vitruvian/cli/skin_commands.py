@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -15,7 +15,7 @@ ViewOption = Annotated[str, typer.Option("--view", help="Camera: front, side, to
 StyleOption = Annotated[str, typer.Option("--style", help="solid, wireframe or textured.")]
 SkinningOption = Annotated[str, typer.Option(
     "--skinning", help="Deformation: dqs (dual quaternion) or lbs (linear blend).")]
-PostureOption = Annotated[Optional[Path], typer.Option(
+PostureOption = Annotated[Path | None, typer.Option(
     "--posture", exists=True, dir_okay=False,
     help='A posture JSON ({"joints": {dof: rad}}); default the neutral posture.')]
 
@@ -38,7 +38,7 @@ def render_command(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output .png file.")] = Path(
         "picture.png"),
     view: ViewOption = "iso", style: StyleOption = "solid",
-    scene: Annotated[Optional[Path], typer.Option(
+    scene: Annotated[Path | None, typer.Option(
         "--scene", exists=True, dir_okay=False,
         help="A task YAML: its targets (spheres) and obstacles are drawn.")] = None,
     width: Annotated[int, typer.Option("--width", help="Width [px].")] = 1280,
@@ -75,7 +75,7 @@ def render_command(
 def export_gltf(
     path: Annotated[Path, typer.Argument(help="Output .glb file.")],
     posture: PostureOption = None,
-    motion: Annotated[Optional[Path], typer.Option(
+    motion: Annotated[Path | None, typer.Option(
         "--motion", exists=True, dir_okay=False,
         help='A motion JSON ({"times": [...], "frames": [{"joints": {...}}]}): exported as an '
              "animation.")] = None,
@@ -101,7 +101,7 @@ def export_gltf(
                f"{len(skin.segment_names)} joints, {what})")
 
 
-def _export_mesh(fmt: str, path: Path, posture: Optional[Path], skinning: str, scale: float,
+def _export_mesh(fmt: str, path: Path, posture: Path | None, skinning: str, scale: float,
                  sex, percentile, stature, mass, model_file) -> None:
     from vitruvian.io import read_posture
     from vitruvian.io.mesh_files import write_obj, write_stl

@@ -32,8 +32,9 @@ def write_obj(path: str | Path, vertices: np.ndarray, faces: np.ndarray, *,
     v, f = _check(vertices, faces)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    lines = [f"# vitruvian skin: {len(v)} vertices, {len(f)} triangles, units: "
-             f"{'m' if scale == 1 else f'm x {scale:g}'}", f"o {name}"]
+    unit = "m" if scale == 1 else f"m x {scale:g}"
+    lines = [f"# vitruvian skin: {len(v)} vertices, {len(f)} triangles, units: {unit}",
+             f"o {name}"]
     lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in v * scale]
     if normals is not None:
         lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in np.asarray(normals, float)]

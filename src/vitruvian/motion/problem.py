@@ -330,10 +330,11 @@ class MotionProblem:
         if self.dynamic:
             tau, f, n = self._dynamics(q, self._full_rate(dqf), self._full_rate(ddqf), kin)
             tau_free = casadi.vertcat(*[tau[int(i)] for i in self.free_indices])
+        residual = casadi.SX(0, 1)
         for o in self.objectives:
             if isinstance(o, TorqueEffort):
-                t_ = tau_free / casadi.DM(normaliser) if o.normalised else tau_free
-                terms.append(casadi.sumsqr(t_))
+                residual = tau_free / casadi.DM(normaliser) if o.normalised else tau_free
+                terms.append(casadi.sumsqr(residual))
             else:
                 terms.append(o.value(model, q, dofs=self.free_indices,
                                      q_initial=casadi.DM(self.q_initial), look_at=look))
@@ -355,12 +356,12 @@ class MotionProblem:
             add(False, "vertical_force", f[2] / weight, 0.05, casadi.inf)
         for r, reach in enumerate(self.reaches):
             e = reach.position(kin) - path[3 * r:3 * r + 3]
-            add(True, f"path:{reach.key}", casadi.sumsqr(e) / self.path_tolerance**2,
-                -casadi.inf, 1.0)
+            # each component within ε/√3, so the distance is within ε (box: well scaled)
+            add(True, f"path:{reach.key}", e * (np.sqrt(3.0) / self.path_tolerance), -1.0, 1.0)
         if self.feet_supported:
             for name, start in self.feet_start.items():
                 e = kin.position(name) - casadi.DM(start)
-                add(True, "feet", casadi.sumsqr(e) / self.feet_tolerance**2, -casadi.inf, 1.0)
+                add(True, "feet", e * (np.sqrt(3.0) / self.feet_tolerance), -1.0, 1.0)
         spheres = body_spheres(model) if (self.obstacles or self.self_collision) else []
         free = set(int(i) for i in self.free_indices)
 
@@ -388,69 +389,167 @@ class MotionProblem:
                                                           spheres[c].radius) ** 2
                 for a, c in pairs]), 0.0, casadi.inf)
         empty = casadi.SX(0, 1)
-        self._step = casadi.Function(
-            "vt_motion_step", [qf, dqf, ddqf, path, look],
-            [casadi.vertcat(*terms), casadi.vertcat(*g_all) if g_all else empty,
-             casadi.vertcat(*g_late) if g_late else empty])
+        terms_v = casadi.vertcat(*terms)
+        ga = casadi.vertcat(*g_all) if g_all else empty
+        gl = casadi.vertcat(*g_late) if g_late else empty
+        z = casadi.vertcat(qf, dqf, ddqf)
+        n_obj = len(self.objectives)
+        wts = casadi.SX.sym("weights", n_obj)
+        lam_a = casadi.SX.sym("lam_all", ga.numel())
+        lam_l = casadi.SX.sym("lam_late", gl.numel())
+        torque_k = [k for k, o in enumerate(self.objectives) if isinstance(o, TorqueEffort)]
+        posture = sum((wts[k] * terms[k] for k in range(n_obj) if k not in torque_k),
+                      casadi.SX(0))
+        phi = posture + sum((wts[k] * terms[k] for k in torque_k), casadi.SX(0))
+        # Exact curvature of the posture measures and of the geometric constraints (w.r.t.
+        # q only); Gauss–Newton 2 w J_τᵀ J_τ for the torque term (assembled outside).
+        kinematic_g = casadi.vertcat(*[g for g, kind in zip(
+            casadi.vertsplit(ga, 1) if ga.numel() else [], kinds_all)
+            if kind not in ("torque", "zmp", "vertical_force")]) if ga.numel() else empty
+        lam_kin = casadi.vertcat(*[lam_a[i] for i, kind in enumerate(kinds_all)
+                                   if kind not in ("torque", "zmp", "vertical_force")]) \
+            if ga.numel() else empty
+        lagrangian = posture + casadi.dot(lam_l, gl) + (casadi.dot(lam_kin, kinematic_g)
+                                                        if kinematic_g.numel() else 0)
+        hess_q = casadi.hessian(lagrangian, qf)[0]
+        self._n_residual = int(residual.numel())
+        outputs = [terms_v, ga, gl, casadi.gradient(phi, z),
+                   casadi.jacobian(ga, z) if ga.numel() else casadi.SX(0, z.numel()),
+                   casadi.jacobian(gl, z) if gl.numel() else casadi.SX(0, z.numel()),
+                   hess_q, residual,
+                   casadi.jacobian(residual, z) if residual.numel() else casadi.SX(0, z.numel())]
+        inputs = [z, path, look, wts, lam_a, lam_l]
+        self._step = casadi.Function("vt_motion_step", inputs, outputs)
+        self._step_value = casadi.Function("vt_motion_value", [z, path, look],
+                                           [terms_v, ga, gl])
         self._step_layout = (kinds_all, lb_all, ub_all, kinds_late, lb_late, ub_late)
 
     def _build(self) -> None:
         self._step_expressions()
         model = self.model
-        nf, ts = self.n_free, self.time_steps
-        n_reach = len(self.reaches)
-        x = casadi.MX.sym("P", self.n_variables)
-        X = casadi.reshape(x, self.n_rows, nf)
-        p_path = casadi.MX.sym("path", 3 * n_reach, ts)
-        p_scale = casadi.MX.sym("scale")
-        p_look = casadi.MX.sym("look_at", 3)
-        q0 = casadi.DM(self.q_initial[self.free_indices]).T     # 1 × nf
-        Qs = [(casadi.mtimes(casadi.DM(casadi.sparsify(casadi.DM(NS))), X)
-               + casadi.mtimes(casadi.DM(N0), q0)).T for NS, N0 in zip(self._NS, self._N0)]
-        mapped = self._step.map(ts, "serial")
-        terms, g_all, g_late = mapped(Qs[0], Qs[1], Qs[2], p_path, casadi.repmat(p_look, 1, ts))
-        average = np.full(ts, 1.0 / ts)
-        trapezoid = np.full(ts, 1.0 / (ts - 1)) * self.duration
-        trapezoid[[0, -1]] *= 0.5
-        weighted = []
-        for k, o in enumerate(self.objectives):
-            w = trapezoid if isinstance(o, TorqueEffort) else average
-            weighted.append(o.weight * casadi.mtimes(terms[k, :], casadi.DM(w)))
-        objective = sum(weighted[1:], weighted[0])
+        ts = self.time_steps
         kinds_all, lb_all, ub_all, kinds_late, lb_late, ub_late = self._step_layout
-        g, lbg, ubg, kinds = [], [], [], []
-        if kinds_all:
-            g.append(casadi.vec(g_all))
-            for j in range(ts):
-                lbg += lb_all
-                ubg += ub_all
-                kinds += [(k, j) for k in kinds_all]
-        if kinds_late:
-            g.append(casadi.vec(g_late[:, 1:]))
-            for j in range(1, ts):
+        lbg, ubg, kinds = [], [], []
+        for j in range(ts):
+            lbg += lb_all
+            ubg += ub_all
+            kinds += [(k, j) for k in kinds_all]
+            if j > 0:
                 lbg += lb_late
                 ubg += ub_late
                 kinds += [(k, j) for k in kinds_late]
-        p = casadi.vertcat(casadi.vec(p_path), p_scale, p_look)
-        g_expr = casadi.vertcat(*g) if g else casadi.MX(0, 1)
-        self._nlp = {"x": x, "p": p, "f": p_scale * objective, "g": g_expr}
         self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
         self._kinds = kinds
-        lower = model.lower[self.free_indices]
-        upper = model.upper[self.free_indices]
-        self._lbx = np.repeat(lower, self.n_rows)      # column-major: DOF-major blocks
-        self._ubx = np.repeat(upper, self.n_rows)
-        self._terms_fn = casadi.Function("vt_motion_terms", [x, p],
-                                         [casadi.vertcat(*weighted), g_expr])
+        self._lbx = np.repeat(model.lower[self.free_indices], self.n_rows)  # DOF-major blocks
+        self._ubx = np.repeat(model.upper[self.free_indices], self.n_rows)
+        average = np.full(ts, 1.0 / ts)
+        trapezoid = np.full(ts, 1.0 / (ts - 1)) * self.duration
+        trapezoid[[0, -1]] *= 0.5
+        self._step_weights = np.array([
+            o.weight * (trapezoid if isinstance(o, TorqueEffort) else average)
+            for o in self.objectives])                           # (n_obj, ts)
+        from vitruvian._codegen import native_function
+
+        size = self._step.n_instructions()
+        level = "-O1" if size < 200_000 else "-O0"
+        self._step_native = native_function(self._step, optimisation=level)
+        self._value_native = native_function(self._step_value, optimisation=level)
         # Per-step helper: end-effector positions and Jacobians (initial guess).
-        qf = casadi.SX.sym("q_free", nf)
+        qf = casadi.SX.sym("q_free", self.n_free)
         kin = Kinematics(model, self._full(qf))
         pos = casadi.vertcat(*[r.position(kin) for r in self.reaches]) if self.reaches else \
             casadi.SX(0, 1)
-        from vitruvian._codegen import native_function
-
         self._track = native_function(casadi.Function(
             "vt_motion_track", [qf], [pos, casadi.jacobian(pos, qf)]), optimisation="-O1")
+
+    # ------------------------------------------------------------------ structured evaluation
+    def _z(self, x: np.ndarray) -> np.ndarray:
+        """(ts, 3 nf): q, q̇, q̈ of the free DOFs at every step."""
+        X = np.reshape(x, (self.n_rows, self.n_free), order="F")
+        q0 = self.q_initial[self.free_indices]
+        return np.hstack([NS @ X + np.outer(N0, q0) for NS, N0 in zip(self._NS, self._N0)])
+
+    def _paths_matrix(self, p: np.ndarray) -> np.ndarray:
+        return p[:-4].reshape(self.time_steps, -1) if self.reaches else \
+            np.zeros((self.time_steps, 0))
+
+    def evaluate(self, x: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Scaled objective, constraint vector and the unscaled weighted terms at ``x``."""
+        Z = self._z(x)
+        paths, look, scale = self._paths_matrix(p), p[-3:], p[-4]
+        total = np.zeros(len(self.objectives))
+        g = []
+        for j in range(self.time_steps):
+            terms, ga, gl = self._value_native(Z[j], paths[j], look)
+            total += self._step_weights[:, j] * terms.ravel()
+            g.append(ga.ravel().copy())
+            if j > 0:
+                g.append(gl.ravel().copy())
+        return scale * float(total.sum()), np.concatenate(g) if g else np.zeros(0), total
+
+    def derivatives(self, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple:
+        """f, ∇f, g, ∂g/∂x and the (structured, Gauss–Newton for torques) Hessian of the
+        Lagrangian f + λᵀg at ``x``."""
+        nf, R, ts = self.n_free, self.n_rows, self.time_steps
+        Z = self._z(x)
+        paths, look, scale = self._paths_matrix(p), p[-3:], p[-4]
+        n_a = len(self._step_layout[0])
+        n_l = len(self._step_layout[3])
+        grad_z = np.zeros((ts, 3 * nf))
+        hess_q = np.zeros((ts, nf, nf))
+        gn = np.zeros((ts, 3 * nf, 3 * nf)) if self._n_residual else None
+        rows_g, rows_J = [], []
+        f = 0.0
+        offset = 0
+        torque_k = [k for k, o in enumerate(self.objectives) if isinstance(o, TorqueEffort)]
+        for j in range(ts):
+            m = n_a + (n_l if j > 0 else 0)
+            lam_j = lam[offset:offset + m]
+            offset += m
+            lam_a, lam_l = lam_j[:n_a], (lam_j[n_a:] if j > 0 else np.zeros(n_l))
+            w = scale * self._step_weights[:, j]
+            terms, ga, gl, gz, Ja, Jl, H, r, Jr = self._step_native(
+                Z[j], paths[j], look, w, lam_a, lam_l)
+            f += float(w @ terms.ravel())
+            grad_z[j] = gz.ravel()
+            hess_q[j] = H
+            if gn is not None:
+                wt = float(sum(w[k] for k in torque_k))
+                gn[j] = 2.0 * wt * (Jr.T @ Jr)
+            rows_g.append(ga.ravel().copy())
+            rows_J.append(Ja.copy())
+            if j > 0:
+                rows_g.append(gl.ravel().copy())
+                rows_J.append(Jl.copy())
+        # chain rule through the constant basis matrices: x index = r + R·a
+        NS = np.stack(self._NS)                                   # (3, ts, R)
+        G = sum(NS[d].T @ grad_z[:, d * nf:(d + 1) * nf] for d in range(3))   # (R, nf)
+        grad = np.ravel(G, order="F")
+        J_blocks = []
+        step_of_row = []
+        for j in range(ts):
+            step_of_row.append(np.full(n_a, j))
+            if j > 0:
+                step_of_row.append(np.full(n_l, j))
+        step_of_row = np.concatenate(step_of_row).astype(int) if step_of_row else \
+            np.zeros(0, int)
+        Jz = np.vstack(rows_J) if rows_J else np.zeros((0, 3 * nf))
+        J = np.zeros((len(Jz), nf, R))
+        for d in range(3):
+            J += Jz[:, d * nf:(d + 1) * nf, None] * NS[d][step_of_row][:, None, :]
+        J_blocks = J.reshape(len(Jz), nf * R)
+        H = np.zeros((nf, R, nf, R))
+        K = np.einsum("jr,js->jrs", NS[0], NS[0]).reshape(ts, R * R)
+        H += (K.T @ hess_q.reshape(ts, nf * nf)).reshape(R, R, nf, nf).transpose(2, 0, 3, 1)
+        if gn is not None:
+            for d in range(3):
+                for e in range(3):
+                    K = np.einsum("jr,js->jrs", NS[d], NS[e]).reshape(ts, R * R)
+                    block = gn[:, d * nf:(d + 1) * nf, e * nf:(e + 1) * nf].reshape(ts, nf * nf)
+                    H += (K.T @ block).reshape(R, R, nf, nf).transpose(2, 0, 3, 1)
+        H = H.reshape(nf * R, nf * R)
+        g = np.concatenate(rows_g) if rows_g else np.zeros(0)
+        return f, grad, g, J_blocks, 0.5 * (H + H.T)
 
     # ------------------------------------------------------------------ solving
     def paths(self, targets: Mapping[str, Any] | None = None) -> dict[str, MinimumJerkPath]:
@@ -474,31 +573,6 @@ class MotionProblem:
         look = self.look_at if self.look_at is not None else (
             paths[self.reaches[0].key].points[-1] if self.reaches else np.array([1.0, 0, 1.6]))
         return np.concatenate(blocks + [[scale], look])
-
-    def _ipopt(self, options: MotionOptions) -> Any:
-        key = (options.max_iterations, options.tolerance, options.constraint_tolerance,
-               options.hessian, options.compile, options.print_level,
-               tuple(sorted(options.extra.items())))
-        if self._solver is None or self._solver[0] != key:
-            from vitruvian.motion._solver import ipopt_solver
-
-            hessian = options.hessian
-            if hessian == "auto":
-                hessian = "limited-memory" if self.dynamic and self.n_variables > 150 else \
-                    "exact"
-            opts = {"ipopt.print_level": options.print_level, "print_time": False,
-                    "ipopt.sb": "yes", "ipopt.max_iter": options.max_iterations,
-                    "ipopt.tol": options.tolerance,
-                    "ipopt.acceptable_tol": max(options.tolerance * 100, 1e-4),
-                    "ipopt.constr_viol_tol": options.constraint_tolerance,
-                    "ipopt.mu_strategy": "adaptive", "error_on_fail": False,
-                    "ipopt.hessian_approximation": hessian}
-            opts.update({f"ipopt.{k}": v for k, v in options.extra.items()})
-            solver, compiled = ipopt_solver("vt_motion", self._nlp, opts,
-                                            compile=options.compile)
-            self._solver = (key, solver)
-            self._compiled = compiled
-        return self._solver[1]
 
     def initial_guess(self, paths: Mapping[str, MinimumJerkPath]) -> np.ndarray:
         """Design variables that track the paths by damped least-squares IK from the start
@@ -557,15 +631,18 @@ class MotionProblem:
                                    f"({self.n_variables},).")
         x0 = np.clip(x0, self._lbx, self._ubx)
         p = self._parameters(paths, 1.0)
-        f0 = float(np.sum(self._terms_fn(x0, p)[0].full()))
+        f0, _, _ = self.evaluate(x0, p)
         p[-4] = 1.0 / max(abs(f0), 1e-12)
-        solver = self._ipopt(options)
-        out = solver(x0=x0, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
-        stats = solver.stats()
-        x = np.clip(out["x"].full().ravel(), self._lbx, self._ubx)
-        message = str(stats.get("return_status", "unknown"))
-        status = IPOPT_STATUS.get(message, Status.FAILED)
-        result = self._result(x, p, paths, status, int(stats.get("iter_count", 0)),
+        from vitruvian.motion.sqp import structured_sqp
+
+        outcome = structured_sqp(self, x0, p, max_iterations=options.max_iterations,
+                                 tolerance=options.tolerance)
+        x = np.clip(outcome.x, self._lbx, self._ubx)
+        message = outcome.message
+        status = Status.CONVERGED if outcome.converged else (
+            Status.MAX_ITERATIONS if outcome.message == "maximum iterations" else Status.FAILED)
+        stats = {"iter_count": outcome.iterations}
+        result = self._result(x, p, paths, status, int(stats["iter_count"]),
                               started, message)
         if not result.status.ok and not allow_failure:
             raise NotConverged(self.failure_text(result), result)
@@ -613,7 +690,7 @@ class MotionProblem:
         model = self.model
         P = self.control_points(x)
         q, dq, ddq = (N @ P for N in self._N)
-        terms, g = (v.full().ravel() for v in self._terms_fn(x, p))
+        _, g, terms = self.evaluate(x, p)
         # Path errors (numerically, all steps).
         kin = Kinematics(model, q)
         errors = {r.key: np.linalg.norm(np.asarray(r.position(kin)) -

@@ -19,8 +19,8 @@ class MotionOptions:
 
     Attributes:
         max_iterations: IPOPT iteration limit.
-        tolerance: Optimality tolerance (IPOPT ``tol``; the objective is scaled to ≈ 1 at the
-            initial guess).
+        tolerance: Stop when a step changes the objective (scaled to 1 at the initial guess)
+            by less than this fraction, with every constraint met.
         constraint_tolerance: Accepted violation of the scaled constraints (IPOPT
             ``constr_viol_tol``; the path constraint is ‖e‖²/ε² ≤ 1, dimensionless).
         hessian: "exact", "limited-memory" (L-BFGS) or "auto" (exact for kinematic problems,
@@ -30,8 +30,8 @@ class MotionOptions:
         extra: Passed unchanged as ``ipopt.<key>``.
     """
 
-    max_iterations: int = 500
-    tolerance: float = 1e-6
+    max_iterations: int = 100
+    tolerance: float = 1e-3
     constraint_tolerance: float = 1e-6
     hessian: Literal["auto", "exact", "limited-memory"] = "auto"
     compile: bool = True

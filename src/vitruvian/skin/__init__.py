@@ -23,6 +23,20 @@ from vitruvian.skin.render import Picture, render_meshes, write_png
 from vitruvian.skin.shape import BIND_JOINTS, bind_posture
 from vitruvian.skin.skin import Skin, build_skin, default_cache_dir
 
-__all__ = ["Skin", "build_skin", "default_cache_dir", "bind_posture", "BIND_JOINTS",
-           "render_posture", "render_skin", "render_meshes", "Picture", "write_png",
-           "Material", "SKIN", "CLAY", "skin_texture", "texture_image"]
+__all__ = [
+           "BIND_JOINTS",
+           "CLAY",
+           "SKIN",
+           "Material",
+           "Picture",
+           "Skin",
+           "bind_posture",
+           "build_skin",
+           "default_cache_dir",
+           "render_meshes",
+           "render_posture",
+           "render_skin",
+           "skin_texture",
+           "texture_image",
+           "write_png",
+]

@@ -38,7 +38,6 @@ def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False,
     hi = hi + pad
     n_cells = np.ceil((hi - lo) / voxel).astype(int)
     n_blocks = -(-n_cells // BLOCK)
-    max_blend = max(p.blend for p in shape.primitives)
     p_lo = np.array([p.lo - p.margin for p in shape.primitives])
     p_hi = np.array([p.hi + p.margin for p in shape.primitives])
     grid = np.arange(BLOCK + 1) * voxel
@@ -68,7 +67,10 @@ def polygonise(shape: BodyShape, voxel: float, *, skip_far: bool = False,
         f = shape.evaluate_grid((b_lo[0] + grid, b_lo[1] + grid, b_lo[2] + grid), ids)
         if f.min() >= 0 or f.max() <= 0:
             continue
-        f = np.where(np.abs(f) < 1e-9, 1e-9, f)
+        # Keep samples away from the iso-level so that no two interpolated vertices (on
+        # edges sharing a corner) come closer than 1e-4 voxel: the merge below stays exact.
+        eps = 1e-3 * voxel
+        f = np.where(np.abs(f) < eps, np.where(f < 0, -eps, eps), f)
         verts, faces, _, _ = marching_cubes(-f, level=0.0, method="lewiner",
                                             allow_degenerate=False)
         all_verts.append(verts + np.array([bi, bj, bk]) * BLOCK)

@@ -4,7 +4,6 @@ triangles and edge stretch of a deformed skin."""
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 
 def edges(faces: np.ndarray) -> np.ndarray:

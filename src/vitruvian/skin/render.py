@@ -251,7 +251,6 @@ def render_meshes(meshes: list[SceneMesh], *, view: str = "front", style: str = 
     else:
         lo, hi = (np.asarray(v, float) for v in frame_box)
     cam = fit_camera(lo, hi, view, W / Hh)
-    r, u, f = cam.basis()
 
     # ---------------------------------------------------------------- rasterise all meshes
     all_v, all_f, offs = [], [], 0
@@ -266,7 +265,6 @@ def render_meshes(meshes: list[SceneMesh], *, view: str = "front", style: str = 
     owner = np.concatenate(owner)
     xy, z = _project(cam, V, W, Hh)
     pix, zz, fid, bary = _resolve(*_rasterise(xy, z, F, W, Hh))
-    zz = zz  # depth along the camera axis [m]
 
     # ---------------------------------------------------------------- per-pixel attributes
     normals = []

@@ -30,10 +30,10 @@ deg = math.radians
 BIND_JOINTS: dict[str, float] = {
     "shoulder_abduction": deg(40.0),
     "hip_abduction": deg(4.0),
-    "index_mcp_abduction": deg(7.0),
-    "middle_mcp_abduction": deg(0.0),
-    "ring_mcp_abduction": deg(7.0),
-    "little_mcp_abduction": deg(14.0),
+    "index_mcp_abduction": deg(9.0),
+    "middle_mcp_abduction": deg(2.0),
+    "ring_mcp_abduction": deg(9.0),
+    "little_mcp_abduction": deg(18.0),
     "thumb_cmc_abduction": deg(25.0),
     "thumb_mcp_abduction": deg(5.0),
     "index_pip_flexion": deg(8.0),
@@ -482,7 +482,6 @@ def _leg(model, side, sy, H, g, radius, origin0, tip0, cone, ellipsoid):
     A = origin0[f"{side}_foot"]
     T = origin0[f"{side}_toes"]
     toe_tip = tip0[f"{side}_toes"]
-    foot_length = float(toe_tip[0])
     y = Hj[1]
     r_th = radius["thigh"] * 0.92            # DEFAULT: the thigh girth is taken at the crotch
     r_kn, r_calf, r_an = radius["knee"], radius["calf"], radius["ankle"]

@@ -18,7 +18,7 @@ from vitruvian.skin import mesh as _mesh
 from vitruvian.skin.shape import body_shape
 from vitruvian.skin.weights import bone_heat_weights
 
-SKIN_VERSION = 5            # bump when the shape or the pipeline changes (invalidates caches)
+SKIN_VERSION = 7            # bump when the shape or the pipeline changes (invalidates caches)
 DEFAULT_TARGET_FACES = 30_000
 
 
@@ -117,7 +117,7 @@ class Skin:
         return path
 
     @classmethod
-    def from_npz(cls, path: str | Path) -> "Skin":
+    def from_npz(cls, path: str | Path) -> Skin:
         with np.load(path) as data:
             return cls(data["vertices"], data["faces"], data["joints"], data["weights"],
                        tuple(str(s) for s in data["segment_names"]), data["q_bind"],
@@ -155,7 +155,7 @@ def build_skin(model: Model, *, voxel: float | None = None,
 
     Args:
         model: The body (any sex, percentile or stature/mass).
-        voxel: Marching-cubes grid spacing [m]; default stature / 500 (3.5 mm at 1.755 m).
+        voxel: Marching-cubes grid spacing [m]; default stature / 450 (3.9 mm at 1.755 m).
         target_faces: Triangle count after decimation (10k–50k is sensible).
         smoothing: Taubin smoothing iterations before decimation.
         cache: ``True`` to reuse a skin cached in :func:`default_cache_dir`, or a folder.
@@ -168,9 +168,9 @@ def build_skin(model: Model, *, voxel: float | None = None,
         MissingDependency: without scikit-image or fast-simplification.
     """
     H = model.anthropometry.stature
-    voxel = H / 500.0 if voxel is None else float(voxel)
+    voxel = H / 450.0 if voxel is None else float(voxel)
     if not 1e-4 <= voxel <= 0.05:
-        raise InputError(f"voxel {voxel} m is outside 0.0001–0.05 m; the default is stature/500.")
+        raise InputError(f"voxel {voxel} m is outside 0.0001–0.05 m; the default is stature/450.")
     if not 1000 <= target_faces <= 2_000_000:
         raise InputError(f"target_faces {target_faces} is outside 1000–2,000,000.")
     cache_file = None
@@ -186,10 +186,16 @@ def build_skin(model: Model, *, voxel: float | None = None,
     v, f = _mesh.polygonise(shape, voxel)
     v, f = _mesh.largest_component(v, f)
     v = _mesh.taubin(v, f, smoothing)
-    v, f = _mesh.decimate(v, f, target_faces)
-    v, f = _mesh.compact(*_mesh.largest_component(v, f))
+    dense_v, dense_f = v, f
+    for attempt in range(5):
+        # Quadric decimation very rarely pinches an edge (over-shared); a slightly different
+        # target count avoids it.
+        v, f = _mesh.decimate(dense_v, dense_f, int(target_faces * (1 + 0.02 * attempt)))
+        v, f = _mesh.largest_component(v, f)
+        closed, boundary, over = _mesh.edge_topology(f)
+        if closed:
+            break
     v = _mesh.taubin(v, f, 2)
-    closed, boundary, over = _mesh.edge_topology(f)
     if not closed:
         raise ModelError(f"the generated skin is not a closed manifold ({boundary} boundary and "
                          f"{over} over-shared edges); try another voxel size.")

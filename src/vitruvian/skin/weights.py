@@ -120,7 +120,7 @@ def bone_heat_weights(vertices: np.ndarray, faces: np.ndarray, model: Model,
         rows summing to 1, sorted by decreasing weight; unused slots have weight 0.
     """
     names = list(model.segment_names)
-    n, B = len(vertices), len(names)
+    n = len(vertices)
     seg_field = shape.segment_distances(vertices, names)              # (n, B)
     nearest = np.argmin(seg_field, axis=1)
     starts, ends = bone_segments(model, shape.poses)

@@ -43,14 +43,16 @@ class ViewerApp:
         port: TCP port (0 picks a free one; see :attr:`port`).
         output: Folder for exported files.
         body: ``"skin"`` (the anthropometric skin when available) or ``"capsules"``.
+        shadows: Cast shadows (off is lighter for software-rendered browsers).
     """
 
     def __init__(self, task: str | Path | dict | None = None, *, host: str = "127.0.0.1",
                  port: int = 8080, output: str | Path = "out/viewer",
-                 body: str = "skin", verbose: bool = False) -> None:
+                 body: str = "skin", shadows: bool = True, verbose: bool = False) -> None:
         data, base = _task_data(task)
         self.output = Path(output)
         self.body_source = body
+        self.shadows = bool(shadows)
         self.errors: list[str] = []
         self.layers: dict[str, Layer] = {}
         self._times: deque[float] = deque(maxlen=60)
@@ -105,6 +107,7 @@ class ViewerApp:
             gizmo.position = position
         self._move_marker(key, position)
         self.session.update({key: position})
+        self.panel.hot_point_moved(key, position)
 
     def add_hot_point(self, landmark: str) -> None:
         """Make landmark ``landmark`` a hot point, where it is now."""
@@ -179,7 +182,7 @@ class ViewerApp:
         server.gui.configure_theme(control_layout="floating", control_width="medium",
                                    show_logo=False, show_share_button=False,
                                    brand_color=(38, 110, 180))
-        server.scene.configure_default_lights(enabled=True, cast_shadow=True)
+        server.scene.configure_default_lights(enabled=True, cast_shadow=self.shadows)
         draw_floor(server)
         self._obstacles: list[Any] = []
         self._gizmos: dict[str, Any] = {}
@@ -374,7 +377,10 @@ def _task_data(task: str | Path | dict | None) -> tuple[dict, Path | None]:
         return dict(DEFAULT_TASK), None
     if isinstance(task, dict):
         return task, None
+    from vitruvian.posture.taskfile import load_task
+
     path = Path(task)
+    load_task(path)                     # validates, with errors naming the file
     data = read_task_data(path)
     if not isinstance(data, dict):
         raise InputError(f"task file {str(path)!r}: expected a mapping of task fields.")

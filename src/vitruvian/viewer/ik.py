@@ -129,6 +129,9 @@ class IKSession:
     def current_data(self) -> dict:
         """The task object with the hot points where they are now."""
         data = copy.deepcopy(self.data)
+        if data.get("initial") and self.base is not None and \
+                not Path(data["initial"]).is_absolute():
+            data["initial"] = str((self.base / data["initial"]).resolve())
         for t in data.get("targets", []):
             key = t.get("key") or t["point"]
             if key in self.targets:

@@ -38,7 +38,7 @@ def dask_client(scheduler: str, workers: int | None = None) -> Iterator[Any]:
         raise InputError(f"workers must be at least 1; got {workers}.")
     if scheduler in ("local", "threads"):
         cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1,
-                               processes=scheduler == "local", dashboard_address=None,
+                               processes=scheduler == "local", dashboard_address=":0",
                                silence_logs=50)
         client = Client(cluster)
         try:

@@ -28,7 +28,7 @@ def cache_dir() -> Path:
 def cached_envelope(chain: Chain, *, resolution: float = 0.025, seed: int = 0,
                     refresh: bool = False, **options: Any) -> ReachEnvelope:
     """The sampled envelope of ``chain``, from the cache when present (else computed, stored)."""
-    key = f"v2-{chain.token()}-{resolution:g}-{seed}-" + "-".join(
+    key = f"v3-{chain.token()}-{resolution:g}-{seed}-" + "-".join(
         f"{k}{v}" for k, v in sorted(options.items()) if k not in ("scheduler", "workers",
                                                                    "progress"))
     path = cache_dir() / f"reach-{key}.npz"

@@ -49,6 +49,8 @@ class ZoneRecipe:
         obstacles: Obstacles.
         self_collision: Self-collision avoidance.
         posture: Base posture name (for the envelope label).
+        tolerance: Solver optimality and constraint tolerance (constraint in m): 1 µm is
+            ample for grading a grid and makes the IPOPT fallbacks ~20 % faster.
     """
 
     body: tuple[tuple[str, Any], ...]
@@ -61,6 +63,7 @@ class ZoneRecipe:
     obstacles: tuple = ()
     self_collision: bool = False
     posture: str = "standing"
+    tolerance: float = 1e-6
 
     def token(self) -> str:
         return hashlib.sha1(pickle.dumps(self)).hexdigest()[:16]
@@ -95,8 +98,6 @@ def recipe(model, chain: str | Sequence[str] = "spine,right_arm", *, posture: st
 def recipe_from_task(task) -> ZoneRecipe:
     """A :class:`ZoneRecipe` from a loaded task file: its first reach task is swept, the other
     tasks keep their targets."""
-    from vitruvian.posture import Reach
-
     problem = task.problem
     if not problem.reaches:
         raise InputError(f"task {task.path}: zones need a reach target (targets: - point: ...).")
@@ -105,8 +106,9 @@ def recipe_from_task(task) -> ZoneRecipe:
     free = tuple(task.spec.free or ("spine", "right_arm"))
     targets = tuple((k, tuple(v)) for k, v in problem.default_targets.items()
                     if k != first.key)
-    if any(isinstance(t, Reach) and t.offset is not None for t in [first]):
-        raise InputError("the swept reach point must be a landmark (no offset).")
+    if first.offset is not None:
+        raise InputError(f"task {task.path}: the swept reach point {first.point!r} must be a "
+                         f"landmark (no offset).")
     return ZoneRecipe(tuple(body_kwargs(task.model).items()), first.point, free,
                       tuple(float(v) for v in problem.q_initial), tuple(problem.objectives),
                       others, targets, tuple(problem.obstacles), problem.self_collision,
@@ -126,8 +128,9 @@ def _problem(rec: ZoneRecipe):
         problem = rec.build()
         # Two solves: later reports then always use the compiled path (identical numbers
         # whatever solved before on this worker).
-        tip = np.asarray(problem.model and __import__("vitruvian").kinematics.position(
-            problem.model, problem.q_initial, rec.point))
+        from vitruvian.kinematics import position
+
+        tip = np.asarray(position(problem.model, problem.q_initial, rec.point))
         for _ in range(2):
             problem.solve(targets={problem.reaches[0].key: tip}, initial=problem.q_initial,
                           allow_failure=True)
@@ -135,17 +138,36 @@ def _problem(rec: ZoneRecipe):
     return _PROBLEMS[key]
 
 
+def _reset(problem) -> None:
+    """Forget solver history so a chunk's results depend on its points only.
+
+    PostureProblem keeps the last solution and multipliers (warm start) and the fast SQP the
+    last regularisation that worked; both are reset here (PostureProblem has no public reset
+    yet — see the workspace report)."""
+    if hasattr(problem, "reset"):
+        problem.reset()
+        return
+    problem._warm = None
+    for solver in getattr(problem, "_solvers", {}).values():
+        if hasattr(solver, "_rho"):
+            solver._rho = 0.0
+
+
 def solve_points(rec: ZoneRecipe, points: np.ndarray) -> dict[str, np.ndarray]:
     """Predict the posture at each point in the given order (warm starts from the previous
     point; the first from the initial posture).  Returns status codes and the measures."""
     problem = _problem(rec)
+    _reset(problem)
     key = problem.reaches[0].key
+    from vitruvian.posture.result import SolverOptions
+
+    options = SolverOptions(tolerance=rec.tolerance, constraint_tolerance=rec.tolerance)
     n = len(points)
     status = np.zeros(n, np.int8)
     values = {m: np.full(n, np.nan) for m in MEASURES}
     first = True
     for k, p in enumerate(points):
-        result = problem.solve(targets={key: p}, allow_failure=True,
+        result = problem.solve(targets={key: p}, allow_failure=True, options=options,
                                initial=problem.q_initial if first else None)
         if result.status.ok:
             first = False
@@ -154,8 +176,6 @@ def solve_points(rec: ZoneRecipe, points: np.ndarray) -> dict[str, np.ndarray]:
                 values[m][k] = result.measures[m]
         else:
             status[k] = INFEASIBLE if result.status.value == "infeasible" else FAILED
-            if first:
-                continue
     return {"status": status, **values}
 
 

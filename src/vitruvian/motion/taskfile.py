@@ -1,0 +1,138 @@
+"""Motion task files: a posture task (:mod:`vitruvian.posture.taskfile`) plus timing, path
+and dynamics.
+
+```yaml
+human: {sex: male, percentile: 50}
+free: [spine, right_arm]
+initial: start.json                 # start posture (default neutral)
+targets:
+  - {point: right_index_tip, position: [0.45, -0.25, 1.20]}
+measures: {discomfort: 1.0}         # posture measures, averaged over the steps
+duration: 1.0                       # [s]
+time_steps: 43
+control_points: 8
+path: {type: minimum-jerk, via: {right_index_tip: [[0.4, -0.3, 1.0]]}, tolerance: 0.0005}
+dynamics:
+  loads: [{mass: 10, at: right_palm}]
+  torque: {weight: 1.0, normalised: false}     # add the dynamic-effort objective
+  torque_limits: {right_elbow_flexion: 80}
+  balance: true                                # ZMP inside the support polygon
+```
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field, ValidationError
+
+from vitruvian.dynamics.loads import load_from_dict
+from vitruvian.errors import InputError, VitruvianError
+from vitruvian.model import Model
+from vitruvian.motion.objectives import TorqueEffort
+from vitruvian.motion.problem import MotionProblem
+from vitruvian.posture.objectives import objective_from_name
+from vitruvian.posture.taskfile import TaskSpec, _format_validation, _Strict, read_task_data
+from vitruvian.posture.tasks import Reach, obstacle_from_dict
+
+Vector3 = tuple[float, float, float]
+
+
+class PathSpec(_Strict):
+    type: Literal["minimum-jerk"] = "minimum-jerk"
+    via: dict[str, list[Vector3]] = {}
+    tolerance: float = Field(default=5e-4, gt=0, description="[m]")
+
+
+class TorqueSpec(_Strict):
+    weight: float = Field(default=1.0, gt=0)
+    normalised: bool = False
+
+
+class LoadSpec(_Strict):
+    mass: float | None = Field(default=None, gt=0, description="[kg]")
+    force: Vector3 | None = None
+    moment: Vector3 | None = None
+    at: str | None = None
+    segment: str | None = None
+    offset: Vector3 | None = None
+
+
+class DynamicsSpec(_Strict):
+    loads: list[LoadSpec] = []
+    torque: TorqueSpec | None = None
+    torque_limits: dict[str, float] = {}
+    balance: bool = False
+    zmp_margin: float = 0.0
+
+
+class MotionTaskSpec(TaskSpec):
+    duration: float = Field(default=1.0, description="[s]")
+    time_steps: int = 43
+    control_points: int = 8
+    path: PathSpec = PathSpec()
+    dynamics: DynamicsSpec | None = None
+    measures: dict[str, float] = {"discomfort": 1.0}
+    free: list[str] | None = ["spine", "right_arm"]
+
+
+@dataclass(frozen=True)
+class MotionTask:
+    spec: MotionTaskSpec
+    model: Model
+    problem: MotionProblem
+    path: Path | None
+
+
+def parse_motion_task(data: Any, *, where: str = "task", base: Path | None = None) -> MotionTask:
+    """Validate a motion task object and build its model and problem."""
+    if not isinstance(data, dict):
+        raise InputError(f"{where}: expected a mapping of task fields, got "
+                         f"{type(data).__name__}.")
+    try:
+        spec = MotionTaskSpec.model_validate(data)
+    except ValidationError as err:
+        raise InputError(_format_validation(err, where)) from err
+    try:
+        model = spec.human.build()
+        initial = None
+        if spec.initial is not None:
+            path = Path(spec.initial)
+            initial = base / path if base is not None and not path.is_absolute() else path
+        objectives: list[Any] = [objective_from_name(n, w) for n, w in spec.measures.items()
+                                 if n != "torque"]
+        dyn = spec.dynamics or DynamicsSpec()
+        if dyn.torque is not None:
+            objectives.append(TorqueEffort(weight=dyn.torque.weight,
+                                           normalised=dyn.torque.normalised))
+        loads = [load_from_dict({k: v for k, v in ld.model_dump().items() if v is not None})
+                 for ld in dyn.loads]
+        problem = MotionProblem(
+            model, [Reach(t.point, offset=t.offset, key=t.key) for t in spec.targets],
+            objectives, free=spec.free, fixed=spec.fixed, initial=initial,
+            duration=spec.duration, time_steps=spec.time_steps,
+            control_points=spec.control_points,
+            targets={t.key or t.point: t.position for t in spec.targets},
+            via=spec.path.via, path_tolerance=spec.path.tolerance,
+            obstacles=[obstacle_from_dict(o.fields()) for o in spec.obstacles],
+            self_collision=spec.self_collision, loads=loads,
+            torque_limits=dyn.torque_limits, balance=dyn.balance, zmp_margin=dyn.zmp_margin,
+            look_at=spec.look_at)
+    except VitruvianError as err:
+        if isinstance(err, InputError) or not isinstance(err, ValueError):
+            raise
+        raise InputError(f"{where}: {err}") from err
+    return MotionTask(spec=spec, model=model, problem=problem, path=None)
+
+
+def load_motion_task(path: str | Path) -> MotionTask:
+    """Load and validate a motion task file (YAML or JSON)."""
+    path = Path(path)
+    task = parse_motion_task(read_task_data(path), where=f"task file {str(path)!r}",
+                             base=path.parent)
+    return MotionTask(spec=task.spec, model=task.model, problem=task.problem, path=path)
+
+
+__all__ = ["MotionTaskSpec", "MotionTask", "parse_motion_task", "load_motion_task"]
