@@ -119,3 +119,13 @@ def test_state_arrays_are_read_only(full_body):
         state.q[0] = 1.0
     with pytest.raises(ValueError):
         full_body.lower[0] = 1.0
+
+
+def test_models_pickle_for_parallel_workers(full_body):
+    import pickle
+
+    copy = pickle.loads(pickle.dumps(full_body))
+    assert copy.dof_names == full_body.dof_names
+    q = full_body.neutral
+    np.testing.assert_array_equal(vt.kinematics.position(copy, q, "left_thumb_tip"),
+                                  vt.kinematics.position(full_body, q, "left_thumb_tip"))

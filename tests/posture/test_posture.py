@@ -276,3 +276,12 @@ def test_standard_ik_moves_as_little_as_possible_from_the_previous_posture(full_
     step = np.linalg.norm(second.q - first.q)
     assert step < 0.2
     assert step <= np.linalg.norm(predicted.q - first.q) + 1e-9
+
+
+def test_reset_makes_a_solve_independent_of_history(full_body):
+    problem = P.PostureProblem(full_body, [P.Reach(TIP)], free=["spine", "right_arm"])
+    fresh = problem.solve(targets={TIP: (0.40, -0.30, 1.10)})
+    problem.solve(targets={TIP: (0.30, -0.10, 1.40)})
+    problem.reset()
+    again = problem.solve(targets={TIP: (0.40, -0.30, 1.10)})
+    np.testing.assert_array_equal(again.q, fresh.q)

@@ -55,7 +55,8 @@ def motion_command(
         plot_motion(plot, loaded.model, result, problem=problem,
                     title=f"{loaded.spec.name or task.stem} — {result.status.value}")
     worst = max((float(v.max()) for v in result.path_errors.values()), default=0.0)
-    peak = float(abs(result.tau).max())
+    joints = [k for k, d in enumerate(loaded.model.dofs) if d.group != "pelvis"]
+    peak = float(abs(result.tau[:, joints]).max())
     typer.echo(f"motion {result.status.value}: {len(result.times)} steps over "
                f"{result.duration:g} s, {result.iterations} iterations, "
                f"{result.wall_time * 1000:.0f} ms; worst path error {worst * 1000:.3f} mm; "

@@ -188,6 +188,11 @@ class Model:
         )
         self._index["prismatic"].setflags(write=False)
 
+    def __reduce__(self):
+        """Pickle support (Dask workers, multiprocessing): rebuild through the constructor."""
+        return (Model, (self.anthropometry, self.dofs, self.segments, self.landmarks,
+                        dict(self.groups), self.name))
+
     # ----------------------------------------------------------------------------- building
     @classmethod
     def from_anthropometry(cls, *, sex: str = "male", percentile: float | None = None,

@@ -92,7 +92,8 @@ class MotionProblem:
                  duration: float = 1.0, time_steps: int = 43, control_points: int = 8,
                  targets: Mapping[str, Any] | None = None,
                  via: Mapping[str, Sequence[Any]] | None = None,
-                 path_tolerance: float = 5e-4, rest_start: bool = True, rest_end: bool = True,
+                 path_tolerance: float = 5e-4, path: str = "minimum-jerk",
+                 rest_start: bool = True, rest_end: bool = True,
                  obstacles: Sequence[Obstacle] = (), self_collision: bool = False,
                  loads: Sequence[Load] = (), torque_limits: Mapping[str, float] | None = None,
                  balance: bool = False, zmp_margin: float = 0.0,
@@ -109,6 +110,11 @@ class MotionProblem:
         self.path_tolerance = _check_positive(path_tolerance, "path_tolerance", "m")
         self.feet_tolerance = _check_positive(feet_tolerance, "feet_tolerance", "m")
         self.rest_start, self.rest_end = bool(rest_start), bool(rest_end)
+        if path not in ("minimum-jerk", "end"):
+            raise ProblemError(f"path {path!r} is not known; expected 'minimum-jerk' (follow "
+                               f"the path at every step) or 'end' (reach the target at the end "
+                               f"only).")
+        self.path_mode = path
         self.gravity = float(gravity)
         self.reaches = tuple(tasks)
         kin_names = set(model.landmark_names) | set(model.segment_names)
@@ -153,7 +159,9 @@ class MotionProblem:
             self.torque_limits[name] = _check_positive(value, f"torque limit of {name!r}", "N·m")
         self.balance = bool(balance)
         self.zmp_margin = float(zmp_margin)
-        legs = set(model.group_indices(["pelvis", "right_leg", "left_leg"]).tolist())
+        legs = set(model.group_indices([g for g in ("pelvis", "right_leg", "left_leg")
+                                        if g in model.groups]).tolist()) \
+            if "pelvis" in model.groups else set()
         self.feet_supported = bool(legs & set(self.free_indices.tolist()))
         self.dynamic = any(isinstance(o, TorqueEffort) for o in self.objectives) or \
             bool(self.torque_limits) or self.balance
@@ -173,7 +181,8 @@ class MotionProblem:
             self.via[key] = [np.array(_vector3(v, f"via point of {key!r}")) for v in points]
         self.look_at = None if look_at is None else np.array(_vector3(look_at, "look_at"))
         self.feet_start = {f"{side}_{pt}": np.asarray(kin0.position(f"{side}_{pt}"), dtype=float)
-                           for side in ("right", "left") for pt in FOOT_POINTS}
+                           for side in ("right", "left") for pt in FOOT_POINTS} \
+            if (self.balance or self.feet_supported) else {}
         self.support = support_polygon(model, self.q_initial) if (
             self.balance or self.feet_supported) else None
         # Time grid (normalised) and basis matrices mapping the design variables to q, q', q''.
@@ -357,7 +366,8 @@ class MotionProblem:
         for r, reach in enumerate(self.reaches):
             e = reach.position(kin) - path[3 * r:3 * r + 3]
             # each component within ε/√3, so the distance is within ε (box: well scaled)
-            add(True, f"path:{reach.key}", e * (np.sqrt(3.0) / self.path_tolerance), -1.0, 1.0)
+            add(True, f"path:{reach.key}", e * (np.sqrt(3.0) / (0.95 * self.path_tolerance)),
+                -1.0, 1.0)
         if self.feet_supported:
             for name, start in self.feet_start.items():
                 e = kin.position(name) - casadi.DM(start)
@@ -435,8 +445,11 @@ class MotionProblem:
             ubg += ub_all
             kinds += [(k, j) for k in kinds_all]
             if j > 0:
-                lbg += lb_late
-                ubg += ub_late
+                free_path = self.path_mode == "end" and j < ts - 1
+                lbg += [-np.inf if free_path and k.startswith("path:") else v
+                        for k, v in zip(kinds_late, lb_late)]
+                ubg += [np.inf if free_path and k.startswith("path:") else v
+                        for k, v in zip(kinds_late, ub_late)]
                 kinds += [(k, j) for k in kinds_late]
         self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
         self._kinds = kinds
@@ -521,6 +534,10 @@ class MotionProblem:
             if j > 0:
                 rows_g.append(gl.ravel().copy())
                 rows_J.append(Jl.copy())
+        # Convexify per step (clip negative curvature): the assembled Hessian is then
+        # positive semi-definite and keeps the exact curvature where it is convex.
+        w_eig, V = np.linalg.eigh(0.5 * (hess_q + hess_q.transpose(0, 2, 1)))
+        hess_q = np.einsum("jab,jb,jcb->jac", V, np.maximum(w_eig, 0.0), V)
         # chain rule through the constant basis matrices: x index = r + R·a
         NS = np.stack(self._NS)                                   # (3, ts, R)
         G = sum(NS[d].T @ grad_z[:, d * nf:(d + 1) * nf] for d in range(3))   # (R, nf)
@@ -700,13 +717,25 @@ class MotionProblem:
         bad: dict[str, list[int]] = {}
         for k in np.flatnonzero(violation > 1e-3):
             kind, step = self._kinds[k]
+            if kind.startswith("path:"):
+                continue
             bad.setdefault(kind, [])
             if step not in bad[kind]:
                 bad[kind].append(int(step))
+        for key, err in errors.items():
+            if self.path_mode == "end":
+                err = np.where(np.arange(len(err)) == len(err) - 1, err, 0.0)
+            steps = np.flatnonzero(err > self.path_tolerance * (1 + 1e-3)).tolist()
+            if steps:
+                bad[f"path:{key}"] = steps
         max_violation = float(np.max(violation, initial=0.0))
-        if status.ok and max_violation > 1e-3:
+        feasible = not bad
+        if status.ok and not feasible:
             status = Status.FAILED
             message += f" (constraint violation {max_violation:.3g})"
+        elif not status.ok and feasible:
+            status = Status.ACCEPTABLE      # every constraint met; objective not fully settled
+            message += " (all constraints met)"
         if not status.ok and any(k.startswith("path:") for k in bad):
             status = Status.INFEASIBLE
         tau = self.torques(q, dq, ddq)

@@ -273,6 +273,14 @@ class PostureProblem:
             np.concatenate([self._ubg[layout[i][2]] for i in keep]) if keep else np.zeros(0))
 
     # ------------------------------------------------------------------ solving
+    def reset(self) -> None:
+        """Forget the previous solution: the next solve starts cold, exactly as the first one
+        (results then do not depend on what was solved before, e.g. in parallel sweeps)."""
+        self._warm = None
+        for solver in self._solvers.values():
+            if hasattr(solver, "reset"):
+                solver.reset()
+
     @property
     def n_free(self) -> int:
         return len(self.free_indices)

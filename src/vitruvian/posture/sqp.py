@@ -111,6 +111,10 @@ class DenseSQP:
         shift = -lowest + 1e-6 * scale
         return H + shift * np.eye(H.shape[0]), 0.0
 
+    def reset(self) -> None:
+        """Forget the remembered regularisation."""
+        self._rho = 0.0
+
     def _violation(self, g: np.ndarray) -> np.ndarray:
         return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
 

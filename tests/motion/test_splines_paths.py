@@ -1,0 +1,80 @@
+"""B-spline basis (Cox–de Boor) and the minimum-jerk path (Flash & Hogan closed form)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import BSpline
+
+from vitruvian.errors import ProblemError
+from vitruvian.motion import BSplineBasis, MinimumJerkPath, minimum_jerk_profile
+
+
+@pytest.mark.parametrize("n_control", [4, 8, 12])
+def test_basis_and_derivatives_match_scipy(n_control):
+    basis = BSplineBasis(n_control)
+    t = np.linspace(0.0, 1.0, 101)
+    for derivative in range(4):
+        reference = np.column_stack([BSpline(basis.knots, np.eye(n_control)[k], 3)(t, nu=derivative)
+                                     for k in range(n_control)])
+        np.testing.assert_allclose(basis.matrix(t, derivative), reference, atol=1e-9)
+
+
+def test_partition_of_unity_and_clamped_ends():
+    basis = BSplineBasis(8)
+    N = basis.matrix(np.linspace(0, 1, 57))
+    np.testing.assert_allclose(N.sum(axis=1), 1.0, atol=1e-14)
+    assert N.min() >= 0.0
+    np.testing.assert_allclose(basis.matrix([0.0, 1.0])[:, [0, -1]], np.eye(2), atol=1e-14)
+
+
+def test_cubic_spline_is_c2_at_the_interior_knots(rng):
+    basis = BSplineBasis(8)
+    P = rng.normal(size=8)
+    for knot in basis.interior_knots:
+        left, right = basis.matrix([knot - 1e-9, knot + 1e-9], 2) @ P
+        assert abs(left - right) < 1e-5
+        third = basis.matrix([knot - 1e-9, knot + 1e-9], 3) @ P
+        assert np.isfinite(third).all()
+
+
+def test_degree_below_three_is_refused():
+    with pytest.raises(ProblemError, match="twice differentiable"):
+        BSplineBasis(8, degree=2)
+
+
+def test_minimum_jerk_profile_reference_values():
+    """motion.md §3 table."""
+    tau = np.array([0, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(minimum_jerk_profile(tau), [0, 0.103516, 0.5, 0.896484, 1],
+                               atol=1e-6)
+    np.testing.assert_allclose(minimum_jerk_profile(tau, 1), [0, 1.054688, 1.875, 1.054688, 0],
+                               atol=1e-6)
+    np.testing.assert_allclose(minimum_jerk_profile(tau, 2), [0, 5.625, 0, -5.625, 0], atol=1e-9)
+
+
+def test_minimum_jerk_path_closed_form_and_peak_speed():
+    x0, xf, T = np.array([0.1, -0.2, 1.0]), np.array([0.5, -0.3, 1.3]), 1.4
+    path = MinimumJerkPath.between(x0, xf)
+    tau = np.linspace(0, 1, 43)
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    np.testing.assert_allclose(path.evaluate(tau), x0 + np.outer(s, xf - x0), atol=1e-14)
+    v = path.evaluate(tau, T, derivative=1)
+    np.testing.assert_allclose(np.linalg.norm(v, axis=1).max(),
+                               1.875 * np.linalg.norm(xf - x0) / T, rtol=1e-12)
+    # derivative consistency by central differences
+    h = 1e-6
+    fd = (path.evaluate(tau[1:-1] + h, T) - path.evaluate(tau[1:-1] - h, T)) / (2 * h * T)
+    np.testing.assert_allclose(fd, v[1:-1], atol=1e-7)
+
+
+def test_via_points_are_passed_at_rest():
+    path = MinimumJerkPath.between((0, 0, 1), (0.4, 0, 1), via=[(0.2, 0.2, 1.0)])
+    t_via = path.times[1]
+    np.testing.assert_allclose(path.evaluate([t_via])[0], (0.2, 0.2, 1.0), atol=1e-14)
+    np.testing.assert_allclose(path.evaluate([t_via], derivative=1)[0], 0.0, atol=1e-12)
+
+
+def test_bad_path_points():
+    with pytest.raises(ProblemError, match="path points"):
+        MinimumJerkPath(np.zeros((1, 3)))
