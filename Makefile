@@ -35,6 +35,10 @@ install: $(STAMP)
 
 demo: $(STAMP)
 	$(PY) -m vitruvian.demo
+	@if [ -d tools/gltf-validator/node_modules ]; then \
+	  node tools/gltf-validator/validate.js out/cockpit.glb > out/cockpit.glb.validation.json \
+	  && echo "Khronos glTF validator: out/cockpit.glb has no errors (out/cockpit.glb.validation.json)"; \
+	fi
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -15,7 +15,7 @@ from vitruvian.skin.relax import relax_creases
 # Stated bound on edge stretch (posed / rest edge length) at the extreme postures below.
 STRETCH_MIN, STRETCH_MAX = 0.01, 6.0
 # Crease relaxation leaves at most this fraction of the faces folded over (see docs/skin.md).
-INVERTED_FRACTION_MAX = 0.003
+INVERTED_FRACTION_MAX = 0.001
 
 
 def test_bind_posture_gives_the_rest_mesh(male50):

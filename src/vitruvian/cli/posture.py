@@ -58,7 +58,7 @@ def posture_command(
         from vitruvian.posture.render import posture_picture
 
         posture_picture(loaded.model, result.q, png, targets=loaded.targets,
-                        obstacles=loaded.problem.obstacles, view=view,
+                        obstacles=loaded.problem.obstacles, view=view, scene=task,
                         title=f"{loaded.spec.name or task.stem} — {result.status.value}")
     console = Console(stderr=False)
     table = Table(title=f"posture: {result.status.value} ({result.solver}, "

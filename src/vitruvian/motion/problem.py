@@ -288,8 +288,10 @@ class MotionProblem:
         right = self.feet_start["right_ankle"][:2]
         left = self.feet_start["left_ankle"][:2]
         axis = right - left
-        zx = -n[1] / f[2]
-        zy = n[0] / f[2]
+        if symbolic:
+            zx, zy = -n[1] / f[2], n[0] / f[2]
+        else:
+            zx, zy = -n[..., 1] / f[..., 2], n[..., 0] / f[..., 2]
         share = ((zx - left[0]) * axis[0] + (zy - left[1]) * axis[1]) / float(axis @ axis)
         if symbolic:
             share = casadi.fmin(casadi.fmax(share, 0.0), 1.0)

@@ -1,4 +1,5 @@
-"""Posture pictures: the skinned renderer when available, else the matplotlib stick figure."""
+"""Posture pictures: the skinned renderer (``vitruvian.skin``) when its optional dependencies
+are installed, else the matplotlib stick figure."""
 
 from __future__ import annotations
 
@@ -7,12 +8,38 @@ from typing import Any
 
 import numpy as np
 
+from vitruvian.errors import MissingDependency
 from vitruvian.model import Model
 
 
 def posture_picture(model: Model, q: np.ndarray, path: str | Path, *, targets: Any = None,
-                    obstacles: Any = (), view: str = "iso", title: str = "") -> Path:
-    """Write a PNG of the posture with its targets and obstacles."""
+                    obstacles: Any = (), view: str = "iso", title: str = "",
+                    scene: str | Path | None = None, style: str = "textured") -> Path:
+    """Write a PNG of the posture with its targets and obstacles.
+
+    Args:
+        scene: The task file the targets and obstacles come from (the skinned renderer reads
+            it); without it ``targets`` and ``obstacles`` are drawn.
+    """
+    try:
+        from vitruvian.skin import render_posture
+        from vitruvian.skin.skin import build_skin
+    except (ImportError, MissingDependency):
+        render_posture = None
+    if render_posture is not None:
+        try:
+            skin = build_skin(model, cache=True)
+        except MissingDependency:
+            skin = None
+        if skin is not None:
+            if scene is None:
+                from vitruvian.posture.tasks import obstacle_to_dict
+
+                scene = {"targets": [{"point": k, "position": list(map(float, v))}
+                                     for k, v in (targets or {}).items()],
+                         "obstacles": [obstacle_to_dict(o) for o in obstacles]}
+            return render_posture(model, q, skin=skin, view=view, style=style,
+                                  scene=scene).save(path)
     from vitruvian.posture.picture import draw_posture
 
     return draw_posture(model, q, path, targets=targets, obstacles=obstacles, view=view,

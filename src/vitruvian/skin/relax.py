@@ -4,7 +4,8 @@ Linear-blend and dual-quaternion skinning both squeeze the inner side of a stron
 joint (elbow 145°, knee 140°, a fist) until a few triangles fold over. :func:`relax_creases`
 finds the inverted triangles (posed normal against the face's skinned rest normal), grows that
 region by two vertex rings and smooths only there (uniform Laplacian, damped), until no
-triangle is inverted or the iteration budget is spent. Vertices elsewhere do not move.
+triangle is inverted or the iteration budget is spent, and returns the iterate with the fewest
+inverted triangles. Vertices elsewhere do not move.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ def relax_creases(rest: np.ndarray, posed: np.ndarray, faces: np.ndarray, joints
         return posed, 0
     P, A = vertex_adjacency(faces, len(rest))
     v = posed.copy()
+    best, best_count = posed, len(bad)
     for _ in range(iterations):
         region = np.zeros(len(rest), bool)
         region[faces[bad].ravel()] = True
@@ -44,6 +46,10 @@ def relax_creases(rest: np.ndarray, posed: np.ndarray, faces: np.ndarray, joints
         idx = np.nonzero(region)[0]
         v[idx] = (1 - step) * v[idx] + step * (P[idx] @ v)
         bad = inverted_faces(rest, v, faces, R)
+        if len(bad) < best_count:
+            best, best_count = v.copy(), len(bad)
         if len(bad) == 0:
             break
-    return v, len(bad)
+    # Smoothing can also fold a tight region (the fingers of a fist onto the palm): keep the
+    # iterate with the fewest inverted triangles.
+    return best, best_count

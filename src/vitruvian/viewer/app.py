@@ -324,7 +324,8 @@ class ViewerApp:
                                dtype=np.float32)
                 if link is None:
                     self._links[key] = self.server.scene.add_line_segments(
-                        f"/hot_link/{key}", pts, colors=_BAD_RGB, line_width=3.0)
+                        f"/hot_link/{key}", pts, colors=_BAD_RGB, thickness=3.0,
+                        thickness_units="screen")
                 else:
                     link.points = pts
         for layer in self.layers.values():

@@ -371,7 +371,8 @@ class BodyView:
             pts = np.stack([np.array(starts), np.array(ends)], axis=1).astype(np.float32)
             if self._skeleton is None:
                 self._skeleton = self.server.scene.add_line_segments(
-                    f"{self.name}/skeleton", pts, colors=(30, 60, 120), line_width=3.0)
+                    f"{self.name}/skeleton", pts, colors=(30, 60, 120), thickness=3.0,
+                    thickness_units="screen")
             else:
                 self._skeleton.points = pts
         elif self._skeleton is not None:
