@@ -14,13 +14,13 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_report, markdown_table  # noqa: E402
+from _machine import machine_report, markdown_table
 
-import vitruvian as vt  # noqa: E402
-from vitruvian.dynamics import PointMass  # noqa: E402
-from vitruvian.motion import MotionProblem, TorqueEffort  # noqa: E402
-from vitruvian.motion.taskfile import load_motion_task  # noqa: E402
-from vitruvian.posture import Discomfort, Reach  # noqa: E402
+import vitruvian as vt
+from vitruvian.dynamics import PointMass
+from vitruvian.motion import MotionProblem, TorqueEffort
+from vitruvian.motion.taskfile import load_motion_task
+from vitruvian.posture import Discomfort, Reach
 
 ROOT = Path(__file__).resolve().parents[1]
 

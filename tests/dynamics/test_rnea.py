@@ -8,8 +8,8 @@ import casadi
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from tests.conftest import random_postures
+
 from vitruvian import dynamics
 from vitruvian.anthropometry import Anthropometry
 from vitruvian.dynamics import Force, Moment, PointMass, rnea
@@ -57,7 +57,6 @@ def test_loads_match_pinocchio_external_forces_and_added_mass(full_body, oracle,
     ours = rnea(full_body, q, dq, ddq, loads=loads).tau
     # the point mass: add it to the hand body of the Pinocchio model
     loaded = model.copy()
-    hand = full_body.segment(full_body.landmark("right_palm").segment)
     palm_frame = loaded.getFrameId("right_palm", pin.BODY)
     joint = loaded.frames[palm_frame].parentJoint
     placement = loaded.frames[palm_frame].placement

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-import vitruvian as vt
 from vitruvian.cli import app
 from vitruvian.errors import InputError
 from vitruvian.motion import MotionProblem, read_motion, write_motion

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
-import vitruvian as vt
 from vitruvian.dynamics import PointMass
 from vitruvian.errors import NotConverged, ProblemError, UnknownNameError
 from vitruvian.kinematics import Kinematics
@@ -54,7 +51,7 @@ def test_trajectories_are_c2_and_start_and_end_at_rest(full_body, reach):
 
 def test_steps_agree_with_the_splines(reach):
     _, result = reach
-    q, dq, ddq = result.evaluate(result.times)
+    q, _, ddq = result.evaluate(result.times)
     np.testing.assert_allclose(q, result.q, atol=1e-12)
     np.testing.assert_allclose(ddq, result.ddq, atol=1e-9)
 

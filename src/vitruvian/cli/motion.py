@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -15,10 +15,10 @@ def motion_command(
                                               "plus duration, path, time_steps, dynamics.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Motion JSON to write.")] = Path(
         "motion.json"),
-    bvh: Annotated[Optional[Path], typer.Option("--bvh", help="Also write a BVH file.")] = None,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="Also plot angles, torques and "
+    bvh: Annotated[Path | None, typer.Option("--bvh", help="Also write a BVH file.")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Also plot angles, torques and "
                                                                 "the path to a PNG.")] = None,
-    time_steps: Annotated[Optional[int], typer.Option(help="Override the task's time_steps.")
+    time_steps: Annotated[int | None, typer.Option(help="Override the task's time_steps.")
                           ] = None,
 ) -> None:
     """Predict how the body moves to TASK's targets (B-spline joint trajectories along a

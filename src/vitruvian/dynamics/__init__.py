@@ -23,7 +23,23 @@ from vitruvian.dynamics.balance import (
 from vitruvian.dynamics.loads import Force, Load, Moment, PointMass, load_from_dict
 from vitruvian.dynamics.rnea import GRAVITY, RneaResult, joint_torques, relevant_dofs, rnea
 
-__all__ = ["rnea", "joint_torques", "RneaResult", "relevant_dofs", "GRAVITY", "PointMass",
-           "Force", "Moment", "Load", "load_from_dict", "zero_moment_point", "ground_reaction",
-           "support_polygon", "foot_corners", "polygon_halfplanes", "joint_power",
-           "mechanical_work", "FOOT_BREADTH_FRACTION"]
+__all__ = [
+    "FOOT_BREADTH_FRACTION",
+    "GRAVITY",
+    "Force",
+    "Load",
+    "Moment",
+    "PointMass",
+    "RneaResult",
+    "foot_corners",
+    "ground_reaction",
+    "joint_power",
+    "joint_torques",
+    "load_from_dict",
+    "mechanical_work",
+    "polygon_halfplanes",
+    "relevant_dofs",
+    "rnea",
+    "support_polygon",
+    "zero_moment_point",
+]

@@ -99,5 +99,13 @@ def mechanical_work(times: np.ndarray, power: np.ndarray, *, absolute: bool = Fa
     return np.trapezoid(p, np.asarray(times), axis=-2)
 
 
-__all__ = ["zero_moment_point", "ground_reaction", "foot_corners", "support_polygon",
-           "polygon_halfplanes", "joint_power", "mechanical_work", "FOOT_BREADTH_FRACTION"]
+__all__ = [
+    "FOOT_BREADTH_FRACTION",
+    "foot_corners",
+    "ground_reaction",
+    "joint_power",
+    "mechanical_work",
+    "polygon_halfplanes",
+    "support_polygon",
+    "zero_moment_point",
+]

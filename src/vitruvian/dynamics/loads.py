@@ -112,4 +112,4 @@ def load_from_dict(data: dict) -> Load:
     raise ProblemError(f"load {data!r}: expected one of 'mass', 'force' or 'moment'.")
 
 
-__all__ = ["PointMass", "Force", "Moment", "Load", "load_segment", "load_from_dict"]
+__all__ = ["Force", "Load", "Moment", "PointMass", "load_from_dict", "load_segment"]

@@ -258,4 +258,4 @@ def joint_torques(model: Model, q: Any, dq: Any, ddq: Any, *, loads: Sequence[Lo
     return rnea(model, q, dq, ddq, loads=loads, gravity=gravity).tau
 
 
-__all__ = ["rnea", "joint_torques", "RneaResult", "relevant_dofs", "GRAVITY", "Moment"]
+__all__ = ["GRAVITY", "Moment", "RneaResult", "joint_torques", "relevant_dofs", "rnea"]

@@ -18,6 +18,19 @@ from vitruvian.motion.path import MinimumJerkPath, minimum_jerk_profile
 from vitruvian.motion.problem import MotionProblem, frame_measures
 from vitruvian.motion.result import MotionOptions, MotionResult
 
-__all__ = ["MotionProblem", "MotionResult", "MotionOptions", "TorqueEffort", "BSplineBasis",
-           "clamped_uniform_knots", "cox_de_boor", "MinimumJerkPath", "minimum_jerk_profile",
-           "frame_measures", "MotionData", "read_motion", "write_motion", "motion_to_dict"]
+__all__ = [
+           "BSplineBasis",
+           "MinimumJerkPath",
+           "MotionData",
+           "MotionOptions",
+           "MotionProblem",
+           "MotionResult",
+           "TorqueEffort",
+           "clamped_uniform_knots",
+           "cox_de_boor",
+           "frame_measures",
+           "minimum_jerk_profile",
+           "motion_to_dict",
+           "read_motion",
+           "write_motion",
+]

@@ -71,9 +71,12 @@ def motion_to_dict(model: Model, result: Any, *, problem: Any = None,
     landmarks = {lm: np.asarray(kin.position(lm)) for lm in model.landmark_names}
     dofs = None if problem is None else problem.free_indices
     look = None
-    if problem is not None and problem.reaches:
-        look = problem.look_at if problem.look_at is not None else \
-            result.path_errors and None
+    if problem is not None and problem.look_at is not None:
+        look = problem.look_at
+    elif problem is not None and problem.reaches:
+        landmark_end = np.asarray(Kinematics(model, q[-1]).position(problem.reaches[0].point,
+                                                                    problem.reaches[0].offset))
+        look = landmark_end                       # the first end-effector's final position
     values = frame_measures(model, q, dofs=dofs,
                             q_initial=None if problem is None else problem.q_initial,
                             look_at=look)
@@ -169,4 +172,4 @@ def read_motion(path: str | Path) -> MotionData:
                       measures=values, totals=dict(data.get("totals", {})))
 
 
-__all__ = ["MotionData", "motion_to_dict", "write_motion", "read_motion"]
+__all__ = ["MotionData", "motion_to_dict", "read_motion", "write_motion"]

@@ -66,7 +66,7 @@ class MinimumJerkPath:
 
     @classmethod
     def between(cls, start: Sequence[float], end: Sequence[float],
-                via: Sequence[Sequence[float]] = ()) -> "MinimumJerkPath":
+                via: Sequence[Sequence[float]] = ()) -> MinimumJerkPath:
         """From ``start`` through ``via`` to ``end`` [m]."""
         return cls(np.vstack([np.asarray(start, float)[None]] +
                              [np.asarray(v, float)[None] for v in via] +
@@ -90,4 +90,4 @@ class MinimumJerkPath:
         return out
 
 
-__all__ = ["minimum_jerk_profile", "MinimumJerkPath"]
+__all__ = ["MinimumJerkPath", "minimum_jerk_profile"]

@@ -24,7 +24,9 @@ def plot_motion(path: str | Path, model: Any, result: Any, *, problem: Any = Non
 
     t = result.times
     moving = np.argsort(-np.ptp(result.q, axis=0))[:max_joints]
-    loaded = np.argsort(-np.max(np.abs(result.tau), axis=0))[:max_joints]
+    joints = np.array([d.group != "pelvis" for d in model.dofs])   # pelvis: root residual
+    peak = np.where(joints, np.max(np.abs(result.tau), axis=0), -1.0)
+    loaded = [k for k in np.argsort(-peak)[:max_joints] if peak[k] > 0]
     fig, axes = plt.subplots(3, 1, figsize=(9, 10), sharex=True)
     for k in moving:
         axes[0].plot(t, np.degrees(result.q[:, k]), label=model.dof_names[k])

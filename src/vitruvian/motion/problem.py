@@ -38,7 +38,7 @@ from vitruvian.motion.objectives import TorqueEffort
 from vitruvian.motion.path import MinimumJerkPath
 from vitruvian.motion.result import MotionOptions, MotionResult
 from vitruvian.posture.objectives import Discomfort, _Objective
-from vitruvian.posture.result import IPOPT_STATUS, Status
+from vitruvian.posture.result import Status
 from vitruvian.posture.spheres import body_spheres, collision_pairs
 from vitruvian.posture.tasks import Obstacle, Reach, _vector3
 
@@ -641,8 +641,11 @@ class MotionProblem:
             x0 = self.initial_guess(paths)
         elif isinstance(initial_guess, MotionResult):
             P = initial_guess.control_points[:, self.free_indices]
-            rows = [r for r in range(self.basis.n_control) if self._S[r].any()]
-            x0 = np.ravel(P[sorted(set(rows))][:self.n_rows], order="F")
+            if P.shape[0] != self.basis.n_control:
+                raise ProblemError(f"initial_guess has {P.shape[0]} control points; this "
+                                   f"problem uses {self.basis.n_control}.")
+            rows = [int(np.flatnonzero(self._S[:, c])[0]) for c in range(self.n_rows)]
+            x0 = np.ravel(P[rows], order="F")
         else:
             x0 = np.asarray(initial_guess, dtype=float)
             if x0.shape != (self.n_variables,):
@@ -777,4 +780,4 @@ def frame_measures(model: Model, q: np.ndarray, *, dofs: Any = None, q_initial: 
     }
 
 
-__all__ = ["MotionProblem", "frame_measures", "DEFAULT_TORQUE_LIMIT"]
+__all__ = ["DEFAULT_TORQUE_LIMIT", "MotionProblem", "frame_measures"]

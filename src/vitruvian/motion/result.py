@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any, Literal
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -15,36 +15,22 @@ from vitruvian.posture.result import Status
 
 @dataclass(frozen=True)
 class MotionOptions:
-    """IPOPT settings of a motion solve.
+    """Settings of the motion SQP (:mod:`vitruvian.motion.sqp`).
 
     Attributes:
-        max_iterations: IPOPT iteration limit.
+        max_iterations: SQP iteration limit (a solve that meets every constraint at the
+            limit is reported ACCEPTABLE).
         tolerance: Stop when a step changes the objective (scaled to 1 at the initial guess)
             by less than this fraction, with every constraint met.
-        constraint_tolerance: Accepted violation of the scaled constraints (IPOPT
-            ``constr_viol_tol``; the path constraint is ‖e‖²/ε² ≤ 1, dimensionless).
-        hessian: "exact", "limited-memory" (L-BFGS) or "auto" (exact for kinematic problems,
-            limited-memory when torques are optimised on many DOFs).
-        compile: Generate and compile the NLP's derivatives to C (cached per machine).
-        print_level: IPOPT print level.
-        extra: Passed unchanged as ``ipopt.<key>``.
     """
 
     max_iterations: int = 100
     tolerance: float = 1e-3
-    constraint_tolerance: float = 1e-6
-    hessian: Literal["auto", "exact", "limited-memory"] = "auto"
-    compile: bool = True
-    print_level: int = 0
-    extra: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.hessian not in ("auto", "exact", "limited-memory"):
-            raise ProblemError(f"hessian {self.hessian!r} is not known; expected auto, exact or "
-                               f"limited-memory.")
-        if self.max_iterations < 1 or self.tolerance <= 0 or self.constraint_tolerance <= 0:
-            raise ProblemError("max_iterations, tolerance and constraint_tolerance must be "
-                               "positive.")
+        if not isinstance(self.max_iterations, int) or self.max_iterations < 1 or \
+                not self.tolerance > 0:
+            raise ProblemError("max_iterations must be a whole number ≥ 1 and tolerance > 0.")
 
 
 @dataclass(frozen=True)

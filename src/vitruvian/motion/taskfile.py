@@ -135,4 +135,4 @@ def load_motion_task(path: str | Path) -> MotionTask:
     return MotionTask(spec=task.spec, model=task.model, problem=task.problem, path=path)
 
 
-__all__ = ["MotionTaskSpec", "MotionTask", "parse_motion_task", "load_motion_task"]
+__all__ = ["MotionTask", "MotionTaskSpec", "load_motion_task", "parse_motion_task"]
