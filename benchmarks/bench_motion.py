@@ -73,7 +73,7 @@ def main() -> None:
                  f"{lift.n_free} DOF", f"{np.median(t):.1f} s", f"{np.percentile(t, 90):.1f} s",
                  f"{np.median(it):.0f}", f"{st.count('converged') + st.count('acceptable')}/"
                  f"{len(st)}", f"{build:.1f} s", "≤ 10 s"])
-    print(markdown_table(["case", "median", "p90", "iterations", "converged", "build+compile",
+    print(markdown_table(["case", "median", "p90", "iterations", "constraints met", "build+compile",
                           "target"], rows))
     print()
     print(machine_report(("pinocchio",)))

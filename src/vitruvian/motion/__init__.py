@@ -4,11 +4,11 @@ end-effector path (kinematic), or minimising joint torques (dynamic), one NLP pe
 >>> import vitruvian as vt
 >>> from vitruvian.motion import MotionProblem
 >>> model = vt.Model.from_anthropometry()
->>> problem = MotionProblem(model, [vt.posture.Reach("right_index_tip")], free=["spine", "right_arm"],
-...                         time_steps=11)
+>>> problem = MotionProblem(model, [vt.posture.Reach("right_index_tip")],
+...                         free=["spine", "right_arm"], time_steps=11)
 >>> result = problem.solve(targets={"right_index_tip": (0.45, -0.25, 1.2)})
->>> result.status.value, float(result.path_errors["right_index_tip"].max()) < 1e-3
-('converged', True)
+>>> result.status.ok, float(result.path_errors["right_index_tip"].max()) < 1e-3
+(True, True)
 """
 
 from vitruvian.motion.bspline import BSplineBasis, clamped_uniform_knots, cox_de_boor

@@ -57,6 +57,8 @@ def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iteration
         return np.maximum(np.maximum(lbg - g, g - ubg), 0.0)
 
     f_prev = None
+    history: list[float] = []
+    quiet = 0          # consecutive feasible iterations with a negligible objective change
     for iteration in range(1, max_iterations + 1):
         f, grad, g, J, H = problem.derivatives(x, p, lam)
         G = _convexify(H)
@@ -78,18 +80,21 @@ def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iteration
         viol = violation(g)
         step = float(np.max(np.abs(d), initial=0.0))
         worst = float(np.max(viol, initial=0.0))
-        if worst <= 1e-6 and (step <= 1e-7 or (f_prev is not None and step <= 1e-4 and
-                                               abs(f_prev - f) <= tolerance * max(1.0, abs(f)))):
+        small = f_prev is not None and abs(f_prev - f) <= tolerance * max(abs(f), 1e-3)
+        quiet = quiet + 1 if small and worst <= 1e-4 else 0
+        if worst <= 1e-4 and (step <= 1e-7 or quiet >= 3):
             return Outcome(x, lam_new, True, iteration, "converged")
         nu = max(0.5 * nu, 1.1 * float(np.max(np.abs(lam_new), initial=0.0)), 1e-3)
         phi0 = f + nu * float(np.sum(viol))
+        history.append(phi0)
+        reference = max(history[-4:])          # non-monotone (Grippo) against the Maratos effect
         slope = float(grad @ d) - nu * float(np.sum(viol))
         t = 1.0
         while True:
             x_trial = np.clip(x + t * d, lbx, ubx)
             f_t, g_t, _ = problem.evaluate(x_trial, p)
             phi = f_t + nu * float(np.sum(violation(g_t)))
-            if phi <= phi0 + 1e-4 * t * min(slope, 0.0) or t < 1e-3:
+            if phi <= reference + 1e-4 * t * min(slope, 0.0) or t < 1e-3:
                 break
             t *= 0.5
         f_prev = f
