@@ -7,11 +7,13 @@ weights (:mod:`~vitruvian.skin.weights`), posed by linear-blend or dual-quaterni
 (:mod:`~vitruvian.skin.deform`) and drawn by a small software rasteriser
 (:mod:`~vitruvian.skin.render`) that needs no GPU or display.
 
-    >>> import vitruvian as vt, vitruvian.skin as vs            # doctest: +SKIP
-    >>> model = vt.Model.from_anthropometry(sex="female", percentile=5)
-    >>> skin = vs.build_skin(model)
-    >>> vertices = skin.pose(model, model.neutral, method="dqs")
-    >>> vs.render_posture(model, model.neutral, skin=skin, view="iso").save("out/neutral.png")
+Example (builds a skin, a few seconds)::
+
+    import vitruvian as vt, vitruvian.skin as vs
+    model = vt.Model.from_anthropometry(sex="female", percentile=5)
+    skin = vs.build_skin(model)
+    vertices = skin.pose(model, model.neutral, method="dqs")
+    vs.render_posture(model, model.neutral, skin=skin, view="iso").save("out/neutral.png")
 
 Optional dependencies (the ``skin`` extra): scikit-image (marching cubes) and
 fast-simplification (decimation); the renderer and the file writers need only numpy.

@@ -1,9 +1,10 @@
 """The interactive viewer (seed §3.4): drag hot points in the browser, watch the posture follow.
 
->>> from vitruvian.viewer import ViewerApp                 # doctest: +SKIP
->>> app = ViewerApp("examples/tasks/seated_dashboard_reach.yaml", port=8080)
->>> app.url
-'http://127.0.0.1:8080'
+Example (starts a server)::
+
+    from vitruvian.viewer import ViewerApp
+    app = ViewerApp("examples/tasks/seated_dashboard_reach.yaml", port=8080)
+    app.url            # 'http://127.0.0.1:8080'
 
 Built on viser (the ``viewer`` extra). :func:`view` draws a ``(model, state)`` and returns a
 handle with ``update(state)``; :class:`ViewerApp` is the full application behind
