@@ -6,6 +6,7 @@ import datetime
 import os
 import platform
 import sys
+import time
 
 
 def _cpu_name() -> str:
@@ -46,3 +47,15 @@ def markdown_table(header: list[str], rows: list[list[object]]) -> str:
     for row in rows:
         out.append("| " + " | ".join(str(cell) for cell in row) + " |")
     return "\n".join(out)
+
+
+def median_time(fn, repeats: int) -> tuple[float, float]:
+    """Median and 90th percentile of ``repeats`` timed calls of ``fn`` [s]."""
+    import numpy as np
+
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), float(np.percentile(times, 90))

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import casadi
@@ -16,19 +15,10 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_report, markdown_table
+from _machine import machine_report, markdown_table, median_time
 
 import vitruvian as vt
 from vitruvian._codegen import compile_function
-
-
-def median_time(fn, repeats: int) -> tuple[float, float]:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times)), float(np.percentile(times, 90))
 
 
 def main() -> None:

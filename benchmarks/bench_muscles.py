@@ -11,14 +11,13 @@ import json
 import subprocess
 import sys
 import tempfile
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import machine_report, markdown_table
+from _machine import machine_report, markdown_table, median_time
 
 import vitruvian as vt
 from vitruvian.muscles import (
@@ -34,15 +33,6 @@ ARM26 = ROOT / "tests" / "muscles" / "data" / "arm26.osim"
 WORKER = ROOT / "tests" / "muscles" / "opensim_worker.py"
 
 
-def timed(fn, repeats: int) -> tuple[float, float]:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times)), float(np.percentile(times, 90))
-
-
 def main() -> None:
     rows = []
     with warnings.catch_warnings():
@@ -50,7 +40,7 @@ def main() -> None:
         arm26 = read_osim(ARM26)
     geometry = MuscleGeometry(arm26, compile=True)
     q = arm26.skeleton.q_from({"r_elbow_flex": 1.0, "r_shoulder_elev": 0.3})
-    med, p90 = timed(lambda: geometry.moment_arms(q), 2000)
+    med, p90 = median_time(lambda: geometry.moment_arms(q), 2000)
     rows.append(["Arm26 moment arms, 6 muscles × 2 DOFs (vitruvian, compiled)",
                  f"{med * 1e6:.1f} µs", f"{p90 * 1e6:.1f} µs"])
     opensim = None
@@ -68,7 +58,7 @@ def main() -> None:
     msk = upper_extremity(model)
     dofs = model.group("right_arm")
     ue = MuscleGeometry(msk, coordinates=dofs, compile=True)
-    med_ue, p90_ue = timed(lambda: ue.moment_arms(model.neutral), 500)
+    med_ue, p90_ue = median_time(lambda: ue.moment_arms(model.neutral), 500)
     rows.append([f"upper extremity moment arms, {len(msk.muscles)} lines × 9 DOFs",
                  f"{med_ue * 1e6:.1f} µs", f"{p90_ue * 1e6:.1f} µs"])
     s = np.linspace(0, 1, 1000)
@@ -78,7 +68,7 @@ def main() -> None:
     tau = static_torques(model, Q, load_mass=5.0)[:, ue.coordinate_index]
     C = ue.moment_arms(Q) * msk.max_forces()
     so = StaticOptimization(msk.muscle_names, ue.coordinate_names)
-    med_so, p90_so = timed(lambda: so.solve(C, tau, allow_failure=True), 5)
+    med_so, p90_so = median_time(lambda: so.solve(C, tau, allow_failure=True), 5)
     rows.append(["static optimisation, 1,000 frames × 38 lines × 9 DOFs", f"{med_so:.3f} s",
                  f"{p90_so:.3f} s"])
     print(markdown_table(["case", "median", "p90"], rows))

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import casadi
@@ -32,10 +31,11 @@ from vitruvian.dynamics.loads import Load, load_segment
 from vitruvian.dynamics.rnea import GRAVITY, rnea
 from vitruvian.errors import NotConverged, ProblemError, UnknownNameError
 from vitruvian.kinematics import Kinematics
-from vitruvian.model import Model, State
+from vitruvian.model import Model
 from vitruvian.motion.bspline import BSplineBasis
 from vitruvian.motion.objectives import TorqueEffort
 from vitruvian.motion.path import MinimumJerkPath
+from vitruvian.posture.problem import initial_posture
 from vitruvian.motion.result import MotionOptions, MotionResult
 from vitruvian.posture.objectives import Discomfort, _Objective
 from vitruvian.posture.result import Status
@@ -196,21 +196,7 @@ class MotionProblem:
 
     # ------------------------------------------------------------------ construction helpers
     def _initial_vector(self, initial: Any) -> np.ndarray:
-        if initial is None:
-            return np.array(self.model.neutral)
-        if isinstance(initial, State):
-            return np.array(initial.q)
-        if isinstance(initial, (str, Path)):
-            from vitruvian.io import read_posture
-
-            return np.array(read_posture(self.model, initial).q)
-        if hasattr(initial, "state") and isinstance(initial.state, State):   # a PostureResult
-            return np.array(initial.state.q)
-        q = np.asarray(initial, dtype=float)
-        if q.shape != (self.model.n_dof,):
-            raise ProblemError(f"initial posture has shape {q.shape}; expected "
-                               f"({self.model.n_dof},).")
-        return q
+        return initial_posture(self.model, initial)
 
     def _layout(self) -> None:
         """Which control-point rows are variables; P = S X + P0 (rows = control points)."""

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError
+from pydantic import Field
 
 from vitruvian.dynamics.loads import load_from_dict
 from vitruvian.errors import InputError, VitruvianError
@@ -34,7 +34,13 @@ from vitruvian.model import Model
 from vitruvian.motion.objectives import TorqueEffort
 from vitruvian.motion.problem import MotionProblem
 from vitruvian.posture.objectives import objective_from_name
-from vitruvian.posture.taskfile import TaskSpec, _format_validation, _Strict, read_task_data
+from vitruvian.posture.taskfile import (
+    TaskSpec,
+    _Strict,
+    read_task_data,
+    resolve_path,
+    validate_spec,
+)
 from vitruvian.posture.tasks import Reach, obstacle_from_dict
 
 Vector3 = tuple[float, float, float]
@@ -88,19 +94,10 @@ class MotionTask:
 
 def parse_motion_task(data: Any, *, where: str = "task", base: Path | None = None) -> MotionTask:
     """Validate a motion task object and build its model and problem."""
-    if not isinstance(data, dict):
-        raise InputError(f"{where}: expected a mapping of task fields, got "
-                         f"{type(data).__name__}.")
-    try:
-        spec = MotionTaskSpec.model_validate(data)
-    except ValidationError as err:
-        raise InputError(_format_validation(err, where)) from err
+    spec = validate_spec(MotionTaskSpec, data, where)
     try:
         model = spec.human.build()
-        initial = None
-        if spec.initial is not None:
-            path = Path(spec.initial)
-            initial = base / path if base is not None and not path.is_absolute() else path
+        initial = resolve_path(spec.initial, base)
         objectives: list[Any] = [objective_from_name(n, w) for n, w in spec.measures.items()
                                  if n != "torque"]
         dyn = spec.dynamics or DynamicsSpec()

@@ -152,19 +152,7 @@ class PostureProblem:
             raise ProblemError(f"two tasks share a key: {keys}; give each a distinct 'key'.")
 
     def _initial_vector(self, initial: Any) -> np.ndarray:
-        if initial is None:
-            return np.array(self.model.neutral)
-        if isinstance(initial, State):
-            return np.array(initial.q)
-        if isinstance(initial, (str, Path)):
-            from vitruvian.io import read_posture
-
-            return np.array(read_posture(self.model, initial).q)
-        q = np.asarray(initial, dtype=float)
-        if q.shape != (self.model.n_dof,):
-            raise ProblemError(f"initial posture has shape {q.shape}; expected "
-                               f"({self.model.n_dof},).")
-        return q
+        return initial_posture(self.model, initial)
 
     def _moving_pairs(self, pairs: list[tuple[int, int]]) -> list[tuple[int, int]]:
         """Keep pairs whose relative position depends on a free DOF."""
@@ -556,6 +544,25 @@ class PostureProblem:
             solver=solver, message=message)
 
 
+def initial_posture(model: Model, initial: Any) -> np.ndarray:
+    """A full posture vector (n_dof,) from None (neutral), a State, a PostureResult, a posture
+    file path or an array."""
+    if initial is None:
+        return np.array(model.neutral)
+    if isinstance(initial, State):
+        return np.array(initial.q)
+    if isinstance(initial, (str, Path)):
+        from vitruvian.io import read_posture
+
+        return np.array(read_posture(model, initial).q)
+    if isinstance(getattr(initial, "state", None), State):      # a PostureResult
+        return np.array(initial.state.q)
+    q = np.asarray(initial, dtype=float)
+    if q.shape != (model.n_dof,):
+        raise ProblemError(f"initial posture has shape {q.shape}; expected ({model.n_dof},).")
+    return q
+
+
 def measure_values(model: Model, q: np.ndarray, *, dofs: Any = None,
                    q_initial: Any = None, look_at: Any = None) -> dict[str, float]:
     """All five measures at a posture (discomfort/displacement/effort over ``dofs``)."""
@@ -570,4 +577,4 @@ def measure_values(model: Model, q: np.ndarray, *, dofs: Any = None,
     }
 
 
-__all__ = ["PostureProblem", "measure_values"]
+__all__ = ["PostureProblem", "initial_posture", "measure_values"]

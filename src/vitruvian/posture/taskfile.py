@@ -135,23 +135,31 @@ def _format_validation(err: ValidationError, where: str) -> str:
     return f"{where}: " + "; ".join(lines) + more
 
 
-def parse_task(data: Any, *, where: str = "task", base: Path | None = None) -> Task:
-    """Validate a task object and build its model and problem."""
+def validate_spec(spec_class: type[BaseModel], data: Any, where: str) -> Any:
+    """Validate a task-file object against a pydantic spec; one clear InputError if not."""
     if not isinstance(data, dict):
         raise InputError(f"{where}: expected a mapping of task fields (human, targets, ...), got "
                          f"{type(data).__name__}.")
     try:
-        spec = TaskSpec.model_validate(data)
+        return spec_class.model_validate(data)
     except ValidationError as err:
         raise InputError(_format_validation(err, where)) from err
+
+
+def resolve_path(value: str | None, base: Path | None) -> Path | None:
+    """A path from a task file, relative to the file's folder."""
+    if value is None:
+        return None
+    path = Path(value)
+    return base / path if base is not None and not path.is_absolute() else path
+
+
+def parse_task(data: Any, *, where: str = "task", base: Path | None = None) -> Task:
+    """Validate a task object and build its model and problem."""
+    spec = validate_spec(TaskSpec, data, where)
     try:
         model = spec.human.build()
-        initial = None
-        if spec.initial is not None:
-            path = Path(spec.initial)
-            if base is not None and not path.is_absolute():
-                path = base / path
-            initial = path
+        initial = resolve_path(spec.initial, base)
         tasks: list[Any] = [Reach(t.point, offset=t.offset, key=t.key) for t in spec.targets]
         tasks += [Orientation(o.segment, axis=o.axis, direction=o.direction)
                   for o in spec.orientations]
