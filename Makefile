@@ -4,9 +4,12 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+BLENDER_VENV := $(VENV)/blender
+BLENDER_STAMP := $(BLENDER_VENV)/.installed
+BLENDER_LIBS := libx11-6 libxext6 libxrender1 libxfixes3 libxi6 libxkbcommon0 libsm6 libice6 libgl1 libxcb1
 TASK ?= examples/tasks/seated_dashboard_reach.yaml
 
-.PHONY: demo test bench serve install system-deps clean lock
+.PHONY: demo test bench serve install system-deps blender clean lock
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -31,6 +34,20 @@ system-deps:
 	  (cd tools/gltf-validator && npm ci --no-audit --no-fund --silent); \
 	else echo "note: npm not found; the glTF validator test will be skipped"; fi
 
+# Blender as a Python module (bpy) in its own environment, for the tests that import the BVH
+# and glTF exports into real Blender (they skip without it). bpy needs NumPy 1.x and
+# Python 3.11, so it cannot live in .venv itself.
+$(BLENDER_STAMP): requirements-blender.lock
+	@if $(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then \
+	  if [ "$$(id -u)" = 0 ] && ! dpkg -s $(BLENDER_LIBS) >/dev/null 2>&1; then \
+	    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(BLENDER_LIBS) >/dev/null; fi; \
+	  $(PYTHON) -m venv $(BLENDER_VENV) && \
+	  $(BLENDER_VENV)/bin/pip install --quiet -r requirements-blender.lock && touch $(BLENDER_STAMP) \
+	  || echo "note: Blender (bpy) could not be installed; the Blender import tests will be skipped"; \
+	else echo "note: bpy needs Python 3.11; the Blender import tests will be skipped"; fi
+
+blender: $(BLENDER_STAMP)
+
 install: $(STAMP)
 
 demo: $(STAMP)
@@ -41,6 +58,7 @@ demo: $(STAMP)
 	fi
 
 test: $(STAMP)
+	@$(MAKE) --no-print-directory blender
 	$(PY) -m pytest -q
 
 bench: $(STAMP)

@@ -123,7 +123,11 @@ def cross(a: Any, b: Any) -> Any:
     """Cross product of two 3-vectors (numeric: along the last axis, broadcasting)."""
     if is_symbolic(a) or is_symbolic(b):
         return casadi.cross(casadi.vec(a), casadi.vec(b))
-    return np.cross(a, b)
+    a, b = np.asarray(a), np.asarray(b)
+    # Written out: np.cross spends most of its time moving axes for small batches.
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def hstack(columns: list[Any]) -> Any:

@@ -67,6 +67,7 @@ class NativeFunction:
         self._in_shapes = [function.size_in(i) for i in range(self.n_in)]
         self._out_shapes = [function.size_out(i) for i in range(self.n_out)]
         self.native = library is not None
+        self.library = library
         if not self.native:
             return
         lib = ctypes.CDLL(str(library))
@@ -127,6 +128,25 @@ def native_function(function: casadi.Function, *, optimisation: str = "-O2",
                             names_in, [function.name_out(i) for i in range(function.n_out())])
     library = _compile_library(dense, optimisation) if enabled else None
     return NativeFunction(dense, library)
+
+
+def mapped_native_function(function: casadi.Function, n: int, *, optimisation: str = "-O2",
+                           enabled: bool = True) -> NativeFunction:
+    """A :class:`NativeFunction` evaluating ``function`` at ``n`` points in one call.
+
+    Inputs and outputs are the single-point ones side by side (``n`` copies horizontally);
+    the generated C code loops over the points and calls the point function once per point,
+    so the library is barely larger than the point function's.
+    """
+    names_in = [function.name_in(i) for i in range(function.n_in())]
+    sym_in = [casadi.SX.sym(name, function.sparsity_in(i)) for i, name in enumerate(names_in)]
+    outputs = function(*sym_in)
+    outputs = outputs if isinstance(outputs, (list, tuple)) else [outputs]
+    dense = casadi.Function(function.name(), sym_in, [casadi.densify(o) for o in outputs],
+                            names_in, [function.name_out(i) for i in range(function.n_out())])
+    mapped = dense.map(f"{function.name()}_x{n}", "serial", n, [], [])
+    library = _compile_library(mapped, optimisation) if enabled else None
+    return NativeFunction(mapped, library)
 
 
 def _compile_library(function: casadi.Function, optimisation: str) -> Path | None:

@@ -38,6 +38,27 @@ def test_motion_file_round_trip(full_body, small_motion, tmp_path):
     np.testing.assert_allclose(data.at(data.times[3]), result.q[3])
 
 
+def test_motion_file_records_its_body(tmp_path):
+    """A motion of a 5th-percentile woman carries her model: rebuilt, it reproduces the
+    file's landmarks, and 'export gltf --motion' without body options animates her."""
+    import vitruvian as vt
+    from vitruvian.kinematics import Kinematics
+
+    female = vt.Model.from_anthropometry(sex="female", percentile=5)
+    problem = MotionProblem(female, [Reach("right_index_tip")], free=["spine", "right_arm"],
+                            time_steps=5)
+    result = problem.solve(targets={"right_index_tip": (0.40, -0.22, 1.05)})
+    data = read_motion(write_motion(tmp_path / "f5.json", female, result, problem=problem))
+    rebuilt = data.model()
+    assert rebuilt is not None and rebuilt.total_mass == pytest.approx(female.total_mass)
+    tip = np.asarray(Kinematics(rebuilt, data.q).position("right_index_tip"))
+    np.testing.assert_allclose(tip, data.landmarks["right_index_tip"], atol=1e-9)
+    from vitruvian.io.gltf import read_motion as read_gltf_motion
+
+    with pytest.raises(InputError, match="landmarks do not match"):
+        read_gltf_motion(vt.Model.from_anthropometry(), tmp_path / "f5.json")
+
+
 def test_reading_a_bad_motion_file_says_why(tmp_path):
     with pytest.raises(InputError, match="does not exist"):
         read_motion(tmp_path / "none.json")

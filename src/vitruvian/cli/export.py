@@ -1,6 +1,8 @@
-"""``vitruvian export ...``: write the model (and later postures, meshes) to standard formats.
+"""``vitruvian export ...``: write the model, the skinned avatar (a posture or a motion) and
+meshes to standard formats.
 
-Other modules add formats with ``export_app.command("<format>")``.
+``urdf`` lives here; other modules add formats with ``export_app.command("<format>")``
+(``gltf``, ``obj``, ``stl``: :mod:`vitruvian.cli.skin_commands`).
 """
 
 from __future__ import annotations
@@ -12,7 +14,8 @@ import typer
 
 from vitruvian.cli.options import Mass, ModelFile, Percentile, Sex, Stature, build_model
 
-export_app = typer.Typer(help="Export the model to standard formats (URDF, ...).",
+export_app = typer.Typer(help="Export the model, the skinned avatar (a posture or a motion) and "
+                              "meshes to standard formats (URDF, glTF, OBJ, STL).",
                          no_args_is_help=True)
 
 

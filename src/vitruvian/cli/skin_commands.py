@@ -77,23 +77,46 @@ def export_gltf(
     posture: PostureOption = None,
     motion: Annotated[Path | None, typer.Option(
         "--motion", exists=True, dir_okay=False,
-        help='A motion JSON ({"times": [...], "frames": [{"joints": {...}}]}): exported as an '
-             "animation.")] = None,
+        help="A motion JSON (from 'vitruvian motion', or {\"fps\": 30, \"frames\": "
+             "[{\"joints\": {...}}]}): exported as an animation, one keyframe per frame at "
+             "its time in seconds. A file of 'vitruvian motion' records its body, which is used "
+             "unless body options are given.")] = None,
     sex: Sex = "male", percentile: Percentile = None, stature: Stature = None, mass: Mass = None,
     model_file: ModelFile = None,
 ) -> None:
     """Write the avatar as binary glTF 2.0: skeleton nodes, skinned mesh, material and the
     posture (or an animation), for Blender, three.js and other tools.
 
+    With --motion the file has one animation ("motion"): LINEAR rotation (and, where they
+    move, translation) channels per skeleton node, keyed at the motion's frame times.
+    A motion of 'vitruvian motion' carries the body it was predicted for, used unless body
+    options are given; they are checked against its landmarks (exit 2 when they differ).
+
     Example: vitruvian export gltf out/avatar.glb --posture examples/postures/cockpit.json
+
+    Example: vitruvian export gltf out/reach.glb --motion out/reach.json
     """
     from vitruvian.io import read_posture
     from vitruvian.io.gltf import read_motion, write_glb
 
-    model = build_model(sex, percentile, stature, mass, model_file)
+    if posture is not None and motion is not None:
+        raise InputError(f"--posture {str(posture)!r} and --motion {str(motion)!r} cannot be "
+                         f"combined: the animation sets the posture of every frame; give one.")
+    body_given = any(v is not None for v in (percentile, stature, mass, model_file)) or \
+        sex != "male"
+    model = None
+    if motion is not None and not body_given:
+        from vitruvian.motion.files import read_motion as read_motion_file
+
+        try:                      # a 'vitruvian motion' file records its body: use it
+            model = read_motion_file(motion).model()
+        except InputError:
+            model = None          # another layout: read_motion below says what is wrong
+    if model is None:
+        model = build_model(sex, percentile, stature, mass, model_file)
+    frames = read_motion(model, motion) if motion is not None else None   # before the skin:
+    q = read_posture(model, posture) if posture is not None else None     # bad input fails fast
     skin = _skin(model)
-    frames = read_motion(model, motion) if motion is not None else None
-    q = read_posture(model, posture) if posture is not None else None
     written = write_glb(path, model, skin, q, motion=frames)
     what = (f"animation of {len(frames[0])} frames" if frames is not None
             else "posture" if posture is not None else "bind posture")

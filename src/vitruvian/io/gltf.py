@@ -256,6 +256,13 @@ def read_motion(model: Model, path: str | Path) -> tuple[np.ndarray, np.ndarray]
     Accepted layouts (JSON): ``{"times": [...], "frames": [{"joints": {...}}, ...]}``,
     ``{"fps": 30, "frames": [...]}``, frames carrying their own ``"time"``/``"t"``, or
     ``{"dof_names": [...], "times": [...], "q": [[...], ...]}``. Joints left out stay neutral.
+    A file written by ``vitruvian motion`` (frames with ``t``, ``joints`` and ``landmarks``)
+    is read as it is, and its landmarks are checked against ``model``'s kinematics.
+
+    Raises:
+        InputError: the layout is wrong (which field, what was found), or the file's landmarks
+            are more than 0.1 mm from where ``model`` puts them (the motion was predicted for
+            another body: the message names the landmark, the distance and the frame).
     """
     from vitruvian.io.model_file import read_json
 
@@ -296,4 +303,44 @@ def read_motion(model: Model, path: str | Path) -> tuple[np.ndarray, np.ndarray]
         times = np.arange(count) / fps
     if times.shape != (count,) or np.any(np.diff(times) <= 0):
         raise InputError(f"{where}: times must be {count} strictly increasing values [s].")
+    if "q" not in data:
+        _check_landmarks(model, data["frames"], Q, where)
     return times, Q
+
+
+# a motion's landmarks and this body's kinematics of its joint values agree to this [m]
+LANDMARK_TOLERANCE = 1e-4
+
+
+def _check_landmarks(model: Model, frames: list, Q: np.ndarray, where: str) -> None:
+    """A motion file of ``vitruvian motion`` carries each frame's landmarks [m]: they must be
+    where ``model`` puts them at the frame's joint values, else the motion was predicted for
+    another body (or its joints were clamped to this body's limits)."""
+    from vitruvian.kinematics import Kinematics
+
+    rows = [k for k, f in enumerate(frames) if isinstance(f, dict)
+            and isinstance(f.get("landmarks"), dict) and f["landmarks"]]
+    if not rows:
+        return
+    kin = Kinematics(model, Q[rows])
+    worst = (0.0, "", 0)
+    for j, k in enumerate(rows):
+        for name, value in frames[k]["landmarks"].items():
+            if not model.has_landmark(name):
+                raise InputError(f"{where} frame {k}: landmark {name!r} is not on this body; "
+                                 f"the motion was made with another model (pass its --model).")
+            try:
+                point = np.asarray(value, dtype=float).reshape(3)
+            except (TypeError, ValueError) as err:
+                raise InputError(f"{where} frame {k}: landmark {name!r} is {value!r}; expected "
+                                 f"[x, y, z] [m].") from err
+            error = float(np.linalg.norm(np.asarray(kin.position(name))[j] - point))
+            if error > worst[0]:
+                worst = (error, name, k)
+    error, name, k = worst
+    if error > LANDMARK_TOLERANCE:
+        raise InputError(
+            f"{where}: its landmarks do not match this body ({name} is {error * 1000:.1f} mm "
+            f"away at frame {k}, more than {LANDMARK_TOLERANCE * 1000:g} mm): the motion was "
+            f"predicted for another body. Export with the human of its task (--sex, "
+            f"--percentile, --stature, --mass) or its --model.")

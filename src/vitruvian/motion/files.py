@@ -6,7 +6,8 @@ torques and measures, plus totals; :func:`read_motion` gives arrays back (viewer
  "frames": [{"t": 0.0, "joints": {dof: rad}, "velocities": {...}, "accelerations": {...},
              "torques": {dof: N·m}, "landmarks": {name: [x, y, z]}, "measures": {...}}, ...],
  "totals": {"work": J, "positive_work": J, "peak_torque": {dof: N·m}, "status": "converged",
-            "wall_time": s, ...}}
+            "wall_time": s, ...},
+ "model": {...}}          # the body (model file object, as 'vitruvian model --json')
 ```
 """
 
@@ -34,7 +35,9 @@ class MotionData:
     Attributes:
         times: (ts,) [s]. q, dq, ddq, tau: (ts, n_dof) [rad, rad/s, rad/s², N·m] in
         ``dof_names`` order (missing entries 0). landmarks: ``{name: (ts, 3)}`` [m].
-        measures: ``{name: (ts,)}``. totals: the file's totals.
+        measures: ``{name: (ts,)}``. totals: the file's totals. model_data: the model the
+        motion was predicted for (the ``"model"`` object of the file; ``None`` in files
+        written before it was recorded); :meth:`model` builds it.
     """
 
     times: np.ndarray
@@ -46,6 +49,15 @@ class MotionData:
     landmarks: dict[str, np.ndarray]
     measures: dict[str, np.ndarray]
     totals: dict[str, Any]
+    model_data: dict[str, Any] | None = None
+
+    def model(self) -> Model | None:
+        """The :class:`~vitruvian.model.Model` the motion was predicted for, or ``None``."""
+        if self.model_data is None:
+            return None
+        from vitruvian.io.model_file import model_from_dict
+
+        return model_from_dict(self.model_data)
 
     def torque(self, dof: str) -> np.ndarray:
         """Torque history (ts,) [N·m] of one DOF."""
@@ -110,11 +122,14 @@ def motion_to_dict(model: Model, result: Any, *, problem: Any = None,
         "iterations": result.iterations,
         "wall_time": result.wall_time,
     }
+    from vitruvian.io.model_file import model_to_dict
+
     return {"format": FORMAT, "version": 1, "name": name, "duration": result.duration,
             "time_steps": len(result.times), "dof_names": list(names), "frames": frames,
             "control_points": {d: [float(v) for v in result.control_points[:, k]]
                                for k, d in enumerate(names)},
-            "totals": totals}
+            "totals": totals,
+            "model": model_to_dict(model)}     # the body it was predicted for (exact)
 
 
 def write_motion(path: str | Path, model: Model, result: Any, *, problem: Any = None,
@@ -169,7 +184,9 @@ def read_motion(path: str | Path) -> MotionData:
     values = {k: np.array([f["measures"][k] for f in frames], dtype=float) for k in m_names}
     return MotionData(times=times, dof_names=names, q=table("joints"), dq=table("velocities"),
                       ddq=table("accelerations"), tau=table("torques"), landmarks=landmarks,
-                      measures=values, totals=dict(data.get("totals", {})))
+                      measures=values, totals=dict(data.get("totals", {})),
+                      model_data=data.get("model") if isinstance(data.get("model"), dict)
+                      else None)
 
 
 __all__ = ["MotionData", "motion_to_dict", "read_motion", "write_motion"]

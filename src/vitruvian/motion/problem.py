@@ -35,9 +35,9 @@ from vitruvian.model import Model
 from vitruvian.motion.bspline import BSplineBasis
 from vitruvian.motion.objectives import TorqueEffort
 from vitruvian.motion.path import MinimumJerkPath
-from vitruvian.posture.problem import initial_posture
 from vitruvian.motion.result import MotionOptions, MotionResult
 from vitruvian.posture.objectives import Discomfort, _Objective
+from vitruvian.posture.problem import initial_posture
 from vitruvian.posture.result import Status
 from vitruvian.posture.spheres import body_spheres, collision_pairs
 from vitruvian.posture.tasks import Obstacle, Reach, _vector3
@@ -69,7 +69,9 @@ class MotionProblem:
         time_steps: ts ≥ 3 (DEFAULT 43, the seed's example).
         control_points: bc per DOF (DEFAULT 8, motion.md §2).
         targets: ``{key: (x, y, z)}`` end positions [m] (may be given to ``solve`` instead).
-        via: ``{key: [(x, y, z), ...]}`` via points [m].
+        via: ``{key: [(x, y, z), ...]}`` via points [m]: by DEFAULT the end-effector passes
+            them smoothly on Flash & Hogan's minimum-jerk via-point path (optimal via times).
+        stop_at_via: Stop at each via point instead (straight minimum-jerk legs).
         path_tolerance: ε [m]: largest distance from the path at a step (DEFAULT 0.5 mm).
         rest_start, rest_end: Zero joint velocity at the start / end (keyword-only).
         obstacles: Environment obstacles kept clear of the body spheres at every step.
@@ -93,6 +95,7 @@ class MotionProblem:
                  targets: Mapping[str, Any] | None = None,
                  via: Mapping[str, Sequence[Any]] | None = None,
                  path_tolerance: float = 5e-4, path: str = "minimum-jerk",
+                 stop_at_via: bool = False,
                  rest_start: bool = True, rest_end: bool = True,
                  obstacles: Sequence[Obstacle] = (), self_collision: bool = False,
                  loads: Sequence[Load] = (), torque_limits: Mapping[str, float] | None = None,
@@ -115,6 +118,7 @@ class MotionProblem:
                                f"the path at every step) or 'end' (reach the target at the end "
                                f"only).")
         self.path_mode = path
+        self.stop_at_via = bool(stop_at_via)
         self.gravity = float(gravity)
         self.reaches = tuple(tasks)
         kin_names = set(model.landmark_names) | set(model.segment_names)
@@ -139,7 +143,7 @@ class MotionProblem:
         self.loads = tuple(loads)
         for load in self.loads:
             load_segment(model, load)      # validates names
-        self.q_initial = self._initial_vector(initial)
+        self.q_initial = np.array(self._initial_vector(initial), dtype=float)   # own copy
         fixed = dict(fixed or {})
         fixed_state = model.state_from_joints(fixed, where="fixed")
         free_idx = model.group_indices(free) if free is not None else np.arange(model.n_dof)
@@ -220,6 +224,10 @@ class MotionProblem:
         self._N = [self.basis.matrix(self.s, d) / T**d for d in range(3)]
         self._NS = [N @ S for N in self._N]
         self._N0 = [N @ fixed_rows for N in self._N]      # (ts,) weights of q0
+        self._NS_stack = np.stack(self._NS)                                  # (3, ts, R)
+        R = self.n_rows
+        self._basis_products = np.einsum("djr,ejs->dejrs", self._NS_stack,
+                                         self._NS_stack).reshape(3, 3, len(self.s), R * R)
 
     @property
     def n_free(self) -> int:
@@ -242,9 +250,10 @@ class MotionProblem:
         return np.array([self.torque_limits.get(names[int(i)], DEFAULT_TORQUE_LIMIT)
                          for i in self.free_indices])
 
-    def _full(self, values: Any) -> Any:
-        """A CasADi column of all DOFs: free entries from ``values``, the rest constant."""
-        q = casadi.SX(casadi.DM(self.q_initial))
+    def _full(self, values: Any, q_start: Any) -> Any:
+        """A CasADi column of all DOFs: free entries from ``values``, the rest from the start
+        posture ``q_start`` (a parameter, so a new start posture reuses the compiled code)."""
+        q = casadi.SX(q_start)
         for k, i in enumerate(self.free_indices):
             q[int(i)] = values[k]
         return q
@@ -308,7 +317,8 @@ class MotionProblem:
         qf, dqf, ddqf = (casadi.SX.sym(name, nf) for name in ("q", "dq", "ddq"))
         path = casadi.SX.sym("path", 3 * n_reach)
         look = casadi.SX.sym("look_at", 3)
-        q = self._full(qf)
+        q_start = casadi.SX.sym("q_start", model.n_dof)
+        q = self._full(qf, q_start)
         kin = Kinematics(model, q)
         normaliser = self._torque_normaliser()
         terms = []
@@ -334,7 +344,7 @@ class MotionProblem:
                 terms.append(casadi.sumsqr(residual))
             else:
                 terms.append(o.value(model, q, dofs=self.free_indices,
-                                     q_initial=casadi.DM(self.q_initial), look_at=look))
+                                     q_initial=q_start, look_at=look))
         if self.dynamic and self.torque_limits:
             limited = [(k, self.torque_limits[model.dofs[int(i)].name])
                        for k, i in enumerate(self.free_indices)
@@ -361,7 +371,7 @@ class MotionProblem:
                 e = kin.position(name) - casadi.DM(start)
                 add(True, "feet", e * (np.sqrt(3.0) / self.feet_tolerance), -1.0, 1.0)
         spheres = body_spheres(model) if (self.obstacles or self.self_collision) else []
-        free = set(int(i) for i in self.free_indices)
+        free = {int(i) for i in self.free_indices}
 
         def moves(k: int) -> set[int]:
             return set(model.ancestors(model.segment(spheres[k].segment).parent_dof)) & free
@@ -407,18 +417,23 @@ class MotionProblem:
         lam_kin = casadi.vertcat(*[lam_a[i] for i, kind in enumerate(kinds_all)
                                    if kind not in ("torque", "zmp", "vertical_force")]) \
             if ga.numel() else empty
-        lagrangian = posture + casadi.dot(lam_l, gl) + (casadi.dot(lam_kin, kinematic_g)
-                                                        if kinematic_g.numel() else 0)
-        hess_q = casadi.hessian(lagrangian, qf)[0]
+        constraint_term = casadi.dot(lam_l, gl) + (casadi.dot(lam_kin, kinematic_g)
+                                                   if kinematic_g.numel() else 0)
+        # The measures' curvature (convexified per step outside) and the constraints'
+        # curvature (kept exact: the path tube bends, and its curvature is what keeps full
+        # steps inside it) as two outputs.
+        hess_q = casadi.horzcat(casadi.hessian(posture, qf)[0],
+                                casadi.hessian(constraint_term, qf)[0])
         self._n_residual = int(residual.numel())
+        self._has_posture_terms = len(torque_k) < n_obj
         outputs = [terms_v, ga, gl, casadi.gradient(phi, z),
                    casadi.jacobian(ga, z) if ga.numel() else casadi.SX(0, z.numel()),
                    casadi.jacobian(gl, z) if gl.numel() else casadi.SX(0, z.numel()),
                    hess_q, residual,
                    casadi.jacobian(residual, z) if residual.numel() else casadi.SX(0, z.numel())]
-        inputs = [z, path, look, wts, lam_a, lam_l]
+        inputs = [z, path, look, q_start, wts, lam_a, lam_l]
         self._step = casadi.Function("vt_motion_step", inputs, outputs)
-        self._step_value = casadi.Function("vt_motion_value", [z, path, look],
+        self._step_value = casadi.Function("vt_motion_value", [z, path, look, q_start],
                                            [terms_v, ga, gl])
         self._step_layout = (kinds_all, lb_all, ub_all, kinds_late, lb_late, ub_late)
 
@@ -449,19 +464,22 @@ class MotionProblem:
         self._step_weights = np.array([
             o.weight * (trapezoid if isinstance(o, TorqueEffort) else average)
             for o in self.objectives])                           # (n_obj, ts)
-        from vitruvian._codegen import native_function
+        from vitruvian._codegen import mapped_native_function, native_function
 
         size = self._step.n_instructions()
         level = "-O1" if size < 200_000 else "-O0"
-        self._step_native = native_function(self._step, optimisation=level)
-        self._value_native = native_function(self._step_value, optimisation=level)
+        # One native call evaluates every time step (a serial map over the steps).
+        self._step_native = mapped_native_function(self._step, ts, optimisation=level)
+        self._value_native = mapped_native_function(self._step_value, ts, optimisation=level)
         # Per-step helper: end-effector positions and Jacobians (initial guess).
         qf = casadi.SX.sym("q_free", self.n_free)
-        kin = Kinematics(model, self._full(qf))
+        q_start = casadi.SX.sym("q_start", model.n_dof)
+        kin = Kinematics(model, self._full(qf, q_start))
         pos = casadi.vertcat(*[r.position(kin) for r in self.reaches]) if self.reaches else \
             casadi.SX(0, 1)
         self._track = native_function(casadi.Function(
-            "vt_motion_track", [qf], [pos, casadi.jacobian(pos, qf)]), optimisation="-O1")
+            "vt_motion_track", [qf, q_start], [pos, casadi.jacobian(pos, qf)]),
+            optimisation="-O1")
 
     # ------------------------------------------------------------------ structured evaluation
     def _z(self, x: np.ndarray) -> np.ndarray:
@@ -474,86 +492,86 @@ class MotionProblem:
         return p[:-4].reshape(self.time_steps, -1) if self.reaches else \
             np.zeros((self.time_steps, 0))
 
+    def _mapped_inputs(self, x: np.ndarray, p: np.ndarray) -> tuple:
+        """(z, paths, look, q_start) of every step, side by side (one column per step)."""
+        ts = self.time_steps
+        Z = self._z(x)
+        paths, look = self._paths_matrix(p), p[-3:]
+        return (Z.T, paths.T, np.broadcast_to(look[:, None], (3, ts)),
+                np.broadcast_to(self.q_initial[:, None], (self.model.n_dof, ts)))
+
+    def _constraint_rows(self) -> np.ndarray:
+        """Indices into the per-step stacked [g_all; g_late] rows that the NLP keeps (the
+        late constraints do not apply at the start step)."""
+        if getattr(self, "_rows_kept", None) is None:
+            n_a, n_l = len(self._step_layout[0]), len(self._step_layout[3])
+            m = n_a + n_l
+            keep = [j * m + k for j in range(self.time_steps) for k in range(m)
+                    if j > 0 or k < n_a]
+            self._rows_kept = np.array(keep, dtype=int)
+            self._row_steps = self._rows_kept // max(m, 1)
+        return self._rows_kept
+
     def evaluate(self, x: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """Scaled objective, constraint vector and the unscaled weighted terms at ``x``."""
-        Z = self._z(x)
-        paths, look, scale = self._paths_matrix(p), p[-3:], p[-4]
-        total = np.zeros(len(self.objectives))
-        g = []
-        for j in range(self.time_steps):
-            terms, ga, gl = self._value_native(Z[j], paths[j], look)
-            total += self._step_weights[:, j] * terms.ravel()
-            g.append(ga.ravel().copy())
-            if j > 0:
-                g.append(gl.ravel().copy())
-        return scale * float(total.sum()), np.concatenate(g) if g else np.zeros(0), total
+        terms, ga, gl = self._value_native(*self._mapped_inputs(x, p))
+        total = np.sum(self._step_weights * terms, axis=1)
+        g = np.vstack([ga, gl]).ravel(order="F")[self._constraint_rows()]
+        return p[-4] * float(total.sum()), g, total
 
     def derivatives(self, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple:
         """f, ∇f, g, ∂g/∂x and the (structured, Gauss–Newton for torques) Hessian of the
         Lagrangian f + λᵀg at ``x``."""
         nf, R, ts = self.n_free, self.n_rows, self.time_steps
-        Z = self._z(x)
-        paths, look, scale = self._paths_matrix(p), p[-3:], p[-4]
-        n_a = len(self._step_layout[0])
-        n_l = len(self._step_layout[3])
-        grad_z = np.zeros((ts, 3 * nf))
-        hess_q = np.zeros((ts, nf, nf))
-        gn = np.zeros((ts, 3 * nf, 3 * nf)) if self._n_residual else None
-        rows_g, rows_J = [], []
-        f = 0.0
-        offset = 0
-        torque_k = [k for k, o in enumerate(self.objectives) if isinstance(o, TorqueEffort)]
-        for j in range(ts):
-            m = n_a + (n_l if j > 0 else 0)
-            lam_j = lam[offset:offset + m]
-            offset += m
-            lam_a, lam_l = lam_j[:n_a], (lam_j[n_a:] if j > 0 else np.zeros(n_l))
-            w = scale * self._step_weights[:, j]
-            terms, ga, gl, gz, Ja, Jl, H, r, Jr = self._step_native(
-                Z[j], paths[j], look, w, lam_a, lam_l)
-            f += float(w @ terms.ravel())
-            grad_z[j] = gz.ravel()
-            hess_q[j] = H
-            if gn is not None:
-                wt = float(sum(w[k] for k in torque_k))
-                gn[j] = 2.0 * wt * (Jr.T @ Jr)
-            rows_g.append(ga.ravel().copy())
-            rows_J.append(Ja.copy())
-            if j > 0:
-                rows_g.append(gl.ravel().copy())
-                rows_J.append(Jl.copy())
-        # Convexify per step (clip negative curvature): the assembled Hessian is then
-        # positive semi-definite and keeps the exact curvature where it is convex.
-        w_eig, V = np.linalg.eigh(0.5 * (hess_q + hess_q.transpose(0, 2, 1)))
-        hess_q = np.einsum("jab,jb,jcb->jac", V, np.maximum(w_eig, 0.0), V)
+        n_a, n_l = len(self._step_layout[0]), len(self._step_layout[3])
+        rows = self._constraint_rows()
+        scale = p[-4]
+        W = scale * self._step_weights                               # (n_obj, ts)
+        lam_steps = np.zeros((n_a + n_l) * ts)
+        lam_steps[rows] = lam
+        lam_steps = lam_steps.reshape(ts, n_a + n_l).T
+        terms, ga, gl, gz, Ja, Jl, H, _, Jr = self._step_native(
+            *self._mapped_inputs(x, p), W, lam_steps[:n_a], lam_steps[n_a:])
+        f = float(np.sum(W * terms))
+        grad_z = gz.T                                                # (ts, 3 nf)
+        H = H.reshape(nf, ts, 2, nf)
+        hess_measures = H[:, :, 0, :].transpose(1, 0, 2)            # (ts, nf, nf)
+        hess_q = H[:, :, 1, :].transpose(1, 0, 2)
+        if self._has_posture_terms:
+            # Posture measures: convexify each step's whole Hessian of the Lagrangian (clip
+            # negative eigenvalues; the joint-limit penalties are concave in places). With
+            # torque terms only, the constraints' curvature is kept exact: measured on the
+            # benchmark reaches, each choice reaches the better optimum for its kind.
+            hess_q = hess_q + hess_measures
+            w_eig, V = np.linalg.eigh(0.5 * (hess_q + hess_q.transpose(0, 2, 1)))
+            hess_q = np.matmul(V * np.maximum(w_eig, 0.0)[:, None, :], V.transpose(0, 2, 1))
         # chain rule through the constant basis matrices: x index = r + R·a
-        NS = np.stack(self._NS)                                   # (3, ts, R)
+        NS = self._NS_stack                                          # (3, ts, R)
+        KK = self._basis_products                                    # (3, 3, ts, R·R)
         G = sum(NS[d].T @ grad_z[:, d * nf:(d + 1) * nf] for d in range(3))   # (R, nf)
         grad = np.ravel(G, order="F")
-        J_blocks = []
-        step_of_row = []
-        for j in range(ts):
-            step_of_row.append(np.full(n_a, j))
-            if j > 0:
-                step_of_row.append(np.full(n_l, j))
-        step_of_row = np.concatenate(step_of_row).astype(int) if step_of_row else \
-            np.zeros(0, int)
-        Jz = np.vstack(rows_J) if rows_J else np.zeros((0, 3 * nf))
+        Jz = np.concatenate([Ja.reshape(n_a, ts, 3 * nf).transpose(1, 0, 2),
+                             Jl.reshape(n_l, ts, 3 * nf).transpose(1, 0, 2)],
+                            axis=1).reshape(ts * (n_a + n_l), 3 * nf)[rows]
+        steps = self._row_steps
         J = np.zeros((len(Jz), nf, R))
         for d in range(3):
-            J += Jz[:, d * nf:(d + 1) * nf, None] * NS[d][step_of_row][:, None, :]
+            J += Jz[:, d * nf:(d + 1) * nf, None] * NS[d][steps][:, None, :]
         J_blocks = J.reshape(len(Jz), nf * R)
         H = np.zeros((nf, R, nf, R))
-        K = np.einsum("jr,js->jrs", NS[0], NS[0]).reshape(ts, R * R)
-        H += (K.T @ hess_q.reshape(ts, nf * nf)).reshape(R, R, nf, nf).transpose(2, 0, 3, 1)
-        if gn is not None:
+        H += (KK[0, 0].T @ hess_q.reshape(ts, nf * nf)).reshape(R, R, nf, nf).transpose(
+            2, 0, 3, 1)
+        if self._n_residual:
+            wt = W[[k for k, o in enumerate(self.objectives) if isinstance(o, TorqueEffort)]]
+            wt = np.sum(wt, axis=0)                                  # (ts,)
+            Jr_steps = Jr.reshape(self._n_residual, ts, 3 * nf).transpose(1, 0, 2)
+            gn = 2.0 * wt[:, None, None] * np.einsum("jra,jrb->jab", Jr_steps, Jr_steps)
             for d in range(3):
                 for e in range(3):
-                    K = np.einsum("jr,js->jrs", NS[d], NS[e]).reshape(ts, R * R)
                     block = gn[:, d * nf:(d + 1) * nf, e * nf:(e + 1) * nf].reshape(ts, nf * nf)
-                    H += (K.T @ block).reshape(R, R, nf, nf).transpose(2, 0, 3, 1)
+                    H += (KK[d, e].T @ block).reshape(R, R, nf, nf).transpose(2, 0, 3, 1)
         H = H.reshape(nf * R, nf * R)
-        g = np.concatenate(rows_g) if rows_g else np.zeros(0)
+        g = np.vstack([ga, gl]).ravel(order="F")[rows]
         return f, grad, g, J_blocks, 0.5 * (H + H.T)
 
     # ------------------------------------------------------------------ solving
@@ -570,7 +588,8 @@ class MotionProblem:
             raise ProblemError(f"no target position given for {missing}; pass "
                                f"solve(targets={{{missing[0]!r}: (x, y, z)}}) in metres.")
         return {k: MinimumJerkPath.between(self.start_positions[k], values[k],
-                                           self.via.get(k, ())) for k in keys}
+                                           self.via.get(k, ()), smooth=not self.stop_at_via)
+                for k in keys}
 
     def _parameters(self, paths: Mapping[str, MinimumJerkPath], scale: float) -> np.ndarray:
         blocks = [np.hstack([paths[r.key].evaluate(self.s) for r in self.reaches]).ravel()] \
@@ -593,7 +612,7 @@ class MotionProblem:
         span = upper - lower
         for j in range(1, ts):
             for _ in range(2):
-                pos, J = self._track(q)
+                pos, J = self._track(q, self.q_initial)
                 e = targets[j] - pos.ravel()
                 Jw = J * span                       # scale columns by the joint ranges
                 step = Jw.T @ np.linalg.solve(Jw @ Jw.T + 1e-4 * np.eye(len(e)), e)
@@ -673,22 +692,28 @@ class MotionProblem:
         return f"motion {result.status.value} ({result.message}): {detail}"
 
     def _step_function(self) -> Any:
-        """Compiled per-step report: torques and ground wrench from (q, dq, ddq)."""
+        """Compiled report of every step in one call: torques (n_dof, ts) [N·m], ground force
+        and moment from (q, dq, ddq) side by side (one column per step)."""
         if self._step_fn is None:
-            from vitruvian._codegen import native_function
+            from vitruvian._codegen import mapped_native_function
 
             n = self.model.n_dof
             q, dq, ddq = (casadi.SX.sym(name, n) for name in ("q", "dq", "ddq"))
             kin = Kinematics(self.model, q)
             tau, f, m = self._dynamics(q, dq, ddq, kin)
-            self._step_fn = native_function(casadi.Function(
-                f"vt_motion_step_{id(self) % 100000}", [q, dq, ddq], [tau, f, m]),
+            self._step_fn = mapped_native_function(casadi.Function(
+                "vt_motion_report", [q, dq, ddq], [tau, f, m]), self.time_steps,
                 optimisation="-O1")
         return self._step_fn
 
     def torques(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
         """Joint torques (ts, n_dof) [N·m] of a motion with this problem's loads and support."""
         q, dq, ddq = (np.atleast_2d(v) for v in (q, dq, ddq))
+        if q.shape[0] == self.time_steps:
+            report = self._step_function()
+            if report.native:
+                tau, _, _ = report(q.T, dq.T, ddq.T)
+                return np.array(tau.T)
         kin = Kinematics(self.model, q)
         tau, _, _ = self._dynamics(q, dq, ddq, kin)
         return np.asarray(tau)

@@ -3,8 +3,10 @@
 Every quantity at a time step depends on the design variables only through constant B-spline
 basis matrices, so the derivatives are assembled from one small compiled per-step function
 (value, gradient, constraint Jacobian, Hessian of the Lagrangian w.r.t. that step's joint
-values; Gauss–Newton for the torque term) instead of differentiating one huge expression.
-Each iteration solves a dense convex QP (``quadprog``) with an l1-merit line search.
+values; Gauss–Newton for the torque term), evaluated at every step in one native call,
+instead of differentiating one huge expression. Each iteration solves a dense convex QP
+(DAQP, warm-started from the previous active set; ``quadprog`` when DAQP is missing) with
+Levenberg–Marquardt damping, a second-order correction and an l1-merit line search.
 """
 
 from __future__ import annotations
@@ -18,6 +20,10 @@ try:
     import quadprog
 except ImportError:  # pragma: no cover - quadprog is a core dependency of the posture solver
     quadprog = None
+try:
+    import daqp
+except ImportError:  # pragma: no cover - daqp is a core dependency
+    daqp = None
 
 
 @dataclass
@@ -39,50 +45,120 @@ def _convexify(H: np.ndarray) -> np.ndarray:
         return H + (-lowest + 1e-6 * scale) * np.eye(len(H))
 
 
+def _qp_quadprog(G, grad, J, lower, upper, dlo, dup):
+    """The QP step with quadprog (fallback when DAQP is missing): returns (d, λ_g, λ_x) or
+    None when the linearised constraints are inconsistent."""
+    n = G.shape[0]
+    lo = np.flatnonzero(np.isfinite(lower))
+    up = np.flatnonzero(np.isfinite(upper))
+    C = np.hstack([J[lo].T, -J[up].T, np.eye(n), -np.eye(n)])
+    b = np.concatenate([lower[lo], -upper[up], dlo, -dup])
+    try:
+        d, _, _, _, multipliers, _ = quadprog.solve_qp(G, -grad, C, b, 0)
+    except ValueError:
+        return None
+    lam = np.zeros(len(lower))
+    lam[lo] -= multipliers[:lo.size]
+    lam[up] += multipliers[lo.size:lo.size + up.size]
+    return d, lam
+
+
+class _DaqpQP:
+    """Dual active-set QPs (DAQP, Arnström et al. 2022) warm-started from the previous
+    iteration's active set: along an SQP the active set changes little, so most QPs take a
+    handful of active-set steps instead of hundreds."""
+
+    def __init__(self, n: int, m: int) -> None:
+        self.n, self.m = n, m
+        self.sense = np.zeros(n + m, dtype=np.intc)
+
+    def solve(self, G, grad, J, lower, upper, dlo, dup):
+        bu = np.concatenate([dup, np.where(np.isfinite(upper), upper, 1e30)])
+        bl = np.concatenate([dlo, np.where(np.isfinite(lower), lower, -1e30)])
+        sense = self.sense.copy()
+        d, _, flag, info = daqp.solve(G, grad, np.ascontiguousarray(J), bu, bl, sense)
+        if flag < 0 and np.any(sense):               # a stale active set: solve cold
+            sense = np.zeros_like(self.sense)
+            d, _, flag, info = daqp.solve(G, grad, np.ascontiguousarray(J), bu, bl, sense)
+        if flag < 0:
+            return None
+        multipliers = np.asarray(info["lam"], dtype=float)
+        active = np.zeros_like(self.sense)
+        active[multipliers > 0] = 1                   # upper side active
+        active[multipliers < 0] = 3                   # lower side active (ACTIVE | LOWER)
+        self.sense = active
+        return np.asarray(d, dtype=float), multipliers[self.n:]
+
+
+def _second_order_correction(problem, x, d, g, J, g_trial, lam, p, lbg, ubg, lbx, ubx):
+    """Bring the active and the newly violated constraints back to what the QP predicted
+    (least-norm correction with the same Jacobian): the path tube is thin and curved in
+    joint space, so a full QP step leaves it by its second-order term."""
+    predicted = np.clip(g + J @ d, lbg, ubg)
+    rows = np.flatnonzero((lam != 0) | (g_trial < lbg) | (g_trial > ubg))
+    if rows.size == 0:
+        return None
+    A = J[rows]
+    r = predicted[rows] - g_trial[rows]
+    try:
+        c = A.T @ np.linalg.solve(A @ A.T + 1e-9 * np.eye(rows.size), r)
+    except np.linalg.LinAlgError:
+        return None
+    x_c = np.clip(x + d + c, lbx, ubx)
+    f_c, g_c, _ = problem.evaluate(x_c, p)
+    return x_c, f_c, g_c
+
+
 def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iterations: int = 100,
-                   tolerance: float = 1e-6) -> Outcome:
-    """Solve ``problem`` (a :class:`~vitruvian.motion.MotionProblem`) from ``x0``."""
-    if quadprog is None:  # pragma: no cover
-        raise RuntimeError("quadprog is not installed")
+                   tolerance: float = 1e-3, feasibility: float = 0.02) -> Outcome:
+    """Solve ``problem`` (a :class:`~vitruvian.motion.MotionProblem`) from ``x0``.
+
+    Each iteration solves the QP of the exact (per-step convexified) Hessian of the
+    Lagrangian plus a Levenberg–Marquardt damping μ I: μ grows when the line search has to
+    shorten a step (the thin path tube is strongly curved in joint space, so long steps
+    leave it) and shrinks when full steps are accepted. Stops when every constraint is met
+    within ``feasibility`` (scaled units of the constraints: 1 is the whole path tolerance,
+    so 0.02 is 2 % of it), full steps are being accepted with little damping, and the
+    objective changes by less than ``tolerance`` (relative) per iteration.
+    """
+    if quadprog is None and daqp is None:  # pragma: no cover
+        raise RuntimeError("neither daqp nor quadprog is installed")
     lbg, ubg, lbx, ubx = problem._lbg, problem._ubg, problem._lbx, problem._ubx
-    lo = np.flatnonzero(np.isfinite(lbg))
-    up = np.flatnonzero(np.isfinite(ubg))
     x = np.clip(np.asarray(x0, dtype=float), lbx, ubx)
     n = x.size
     lam = np.zeros(lbg.size)
-    eye = np.eye(n)
+    qp = _DaqpQP(n, lbg.size) if daqp is not None else None
     nu = 1.0
+    damping = 1e-3
+    accepted_full = 0
 
     def violation(g: np.ndarray) -> np.ndarray:
         return np.maximum(np.maximum(lbg - g, g - ubg), 0.0)
 
-    f_prev = None
     history: list[float] = []
-    quiet = 0          # consecutive feasible iterations with a negligible objective change
     for iteration in range(1, max_iterations + 1):
         f, grad, g, J, H = problem.derivatives(x, p, lam)
-        G = _convexify(H)
-        C = np.hstack([J[lo].T, -J[up].T, eye, -eye])
-        b_lo, b_up = lbg[lo] - g[lo], g[up] - ubg[up]
-        for theta in (1.0, 0.5, 0.1, 0.01):
-            b = np.concatenate([np.where(b_lo > 0, theta * b_lo, b_lo),
-                                np.where(b_up > 0, theta * b_up, b_up), lbx - x, x - ubx])
-            try:
-                d, _, _, _, multipliers, _ = quadprog.solve_qp(G, -grad, C, b, 0)
-                break
-            except ValueError as err:
-                failure = str(err)
-        else:
-            return Outcome(x, lam, False, iteration, f"QP subproblem: {failure}")
-        lam_new = np.zeros(lbg.size)
-        lam_new[lo] -= multipliers[:lo.size]
-        lam_new[up] += multipliers[lo.size:lo.size + up.size]
+        G = _convexify(H) + damping * np.eye(n)
         viol = violation(g)
-        step = float(np.max(np.abs(d), initial=0.0))
         worst = float(np.max(viol, initial=0.0))
-        small = f_prev is not None and abs(f_prev - f) <= tolerance * max(abs(f), 1e-3)
-        quiet = quiet + 1 if small and worst <= 1e-4 else 0
-        if worst <= 1e-4 and (step <= 1e-7 or quiet >= 3):
+        solution = None
+        for theta in (1.0, 0.5, 0.1, 0.01):         # Powell relaxation of violated rows
+            lower, upper = lbg - g, ubg - g
+            lower = np.where(lower > 0, theta * lower, lower)
+            upper = np.where(upper < 0, theta * upper, upper)
+            solution = qp.solve(G, grad, J, lower, upper, lbx - x, ubx - x) if qp else \
+                _qp_quadprog(G, grad, J, lower, upper, lbx - x, ubx - x)
+            if solution is not None:
+                break
+        if solution is None:
+            return Outcome(x, lam, False, iteration, "QP subproblem infeasible")
+        d, lam_new = solution
+        # KKT test: feasible, and the (barely damped) QP model of the Lagrangian predicts
+        # less than ``tolerance`` relative decrease, so no nearby feasible point is better.
+        predicted = -(float(grad @ d) + 0.5 * float(d @ G @ d))
+        if worst <= feasibility and (float(np.max(np.abs(d), initial=0.0)) <= 1e-9 or (
+                damping <= 1e-4 and accepted_full >= 1 and
+                predicted <= tolerance * max(abs(f), 1e-9))):
             return Outcome(x, lam_new, True, iteration, "converged")
         nu = max(0.5 * nu, 1.1 * float(np.max(np.abs(lam_new), initial=0.0)), 1e-3)
         phi0 = f + nu * float(np.sum(viol))
@@ -96,8 +172,22 @@ def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iteration
             phi = f_t + nu * float(np.sum(violation(g_t)))
             if phi <= reference + 1e-4 * t * min(slope, 0.0) or t < 1e-3:
                 break
+            if t == 1.0:
+                corrected = _second_order_correction(problem, x, d, g, J, g_t, lam_new, p,
+                                                     lbg, ubg, lbx, ubx)
+                if corrected is not None:
+                    x_c, f_c, g_c = corrected
+                    if f_c + nu * float(np.sum(violation(g_c))) <= \
+                            reference + 1e-4 * min(slope, 0.0):
+                        x_trial, f_t, g_t = x_c, f_c, g_c
+                        break
             t *= 0.5
-        f_prev = f
+        if t == 1.0:
+            accepted_full += 1
+            damping = max(damping / 3.0, 1e-8)
+        else:
+            accepted_full = 0
+            damping = min(damping * 4.0 / t, 1e6)
         x = x_trial
         lam = lam + t * (lam_new - lam)
     return Outcome(x, lam, False, max_iterations, "maximum iterations")

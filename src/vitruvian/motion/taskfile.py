@@ -11,7 +11,8 @@ measures: {discomfort: 1.0}         # posture measures, averaged over the steps
 duration: 1.0                       # [s]
 time_steps: 43
 control_points: 8
-path: {type: minimum-jerk, via: {right_index_tip: [[0.4, -0.3, 1.0]]}, tolerance: 0.0005}
+path: {type: minimum-jerk, via: {right_index_tip: [[0.4, -0.3, 1.0]]}, tolerance: 0.0005,
+       stop_at_via: false}          # Flash & Hogan's smooth via-point path (or stop at each)
 dynamics:
   loads: [{mass: 10, at: right_palm}]
   torque: {weight: 1.0, normalised: false}     # add the dynamic-effort objective
@@ -50,6 +51,7 @@ class PathSpec(_Strict):
     type: Literal["minimum-jerk"] = "minimum-jerk"
     via: dict[str, list[Vector3]] = {}
     tolerance: float = Field(default=5e-4, gt=0, description="[m]")
+    stop_at_via: bool = False
 
 
 class TorqueSpec(_Strict):
@@ -113,6 +115,7 @@ def parse_motion_task(data: Any, *, where: str = "task", base: Path | None = Non
             control_points=spec.control_points,
             targets={t.key or t.point: t.position for t in spec.targets},
             via=spec.path.via, path_tolerance=spec.path.tolerance,
+            stop_at_via=spec.path.stop_at_via,
             obstacles=[obstacle_from_dict(o.fields()) for o in spec.obstacles],
             self_collision=spec.self_collision, loads=loads,
             torque_limits=dyn.torque_limits, balance=dyn.balance, zmp_margin=dyn.zmp_margin,
