@@ -200,9 +200,9 @@ def test_self_collision_keeps_cross_body_reaches_clear(full_body, rng):
         assert result.status in (P.Status.CONVERGED, P.Status.ACCEPTABLE, P.Status.INFEASIBLE)
         worst = max(worst, _penetration(full_body, on, result.q))
     assert worst < 1e-6
-    # without the constraint, reaching to the left shoulder drives the arm through the body
+    # without the constraint, reaching across to the left hip drives the arm through the body
     off = P.PostureProblem(full_body, [P.Reach(TIP)], free=free)
-    result = off.solve(targets={TIP: neutral["left_shoulder"] + [0.07, 0, 0]})
+    result = off.solve(targets={TIP: neutral["left_hip"] + [0.08, 0, 0]})
     assert _penetration(full_body, on, result.q) > 0.01
 
 

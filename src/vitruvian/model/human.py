@@ -16,8 +16,8 @@ Layout (seed §2.1, §10; reference notes skeleton.md §2–3, hand.md §1):
 
 At q = 0 the body stands upright facing +x (world: x anterior, y to the person's left, z up,
 origin on the floor midway between the heels), arms hanging straight with the palms facing the
-thighs, fingers straight. The neutral posture q^N (seed §3.1.2) bends the elbows and knees 5°
-and relaxes the fingers. Sign convention (skeleton.md §5): positive = flexion, right lateral
+thighs, fingers straight. The neutral posture q^N (seed §3.1.2) bends the elbows 15° and the
+knees 5° and relaxes the fingers. Sign convention (skeleton.md §5): positive = flexion, right lateral
 bending, left axial rotation, abduction, elevation, protraction, internal rotation, pronation,
 radial deviation, dorsiflexion, inversion — the same anatomical motion on both sides.
 
@@ -41,6 +41,14 @@ from vitruvian.anthropometry.tables import (
 )
 from vitruvian.model.dh import AxisLine, chain_to_dh
 from vitruvian.model.model import Dof, Landmark, Model, Segment
+
+# DEFAULT neutral elbow flexion [deg]. skeleton.md §6 suggests ≈ 5° but also asks that q^N stay
+# clear of the limits so that Marler's joint-limit penalty (performance-measures.md §6) is not
+# active in the neutral posture: at 5° of the 0–150° range the penalty is 0.50 per elbow, and a
+# discomfort-optimal motion from neutral then rushes the elbow out of it in the first 0.15 s
+# with a ±10° spine counter-motion (400 N·m at L5/S1). At 15° (r = 0.1) it is 1.8e-3. The knees
+# stay at 5° (upright standing); their penalty (0.40) acts only when the legs are free.
+NEUTRAL_ELBOW_FLEXION = 15.0
 
 deg = math.radians
 UP = np.array([0.0, 0.0, 1.0])
@@ -285,7 +293,7 @@ def _build_arm(b: _Builder, body: Anthropometry, seg, lengths, side: str, sy: fl
         _DofSpec(f"{side}_shoulder_rotation", group, f"{side}_shoulder", shoulder,
                  rotation_axis(ANTERIOR, medial), deg(-90), deg(70)),
         _DofSpec(f"{side}_elbow_flexion", group, f"{side}_elbow", elbow,
-                 rotation_axis(DOWN, ANTERIOR), deg(0), deg(150), deg(5)),
+                 rotation_axis(DOWN, ANTERIOR), deg(0), deg(150), deg(NEUTRAL_ELBOW_FLEXION)),
         _DofSpec(f"{side}_forearm_pronation", group, f"{side}_forearm", elbow,
                  rotation_axis(medial, POSTERIOR), deg(-80), deg(80)),
         _DofSpec(f"{side}_wrist_flexion", group, f"{side}_wrist", wrist,
