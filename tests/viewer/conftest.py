@@ -82,3 +82,33 @@ def tab(app, browser):
     t = Tab(page, app.url).open()
     yield t
     page.close()
+
+
+# ----------------------------------------------------------------- inputs made by the tests
+@pytest.fixture(scope="session")
+def motion_json(tmp_path_factory) -> Path:
+    """The seed's 21-DOF reach (43 frames over 1 s; a 50th-percentile male, the session
+    app's body) written by `vitruvian motion`."""
+    from typer.testing import CliRunner
+
+    from vitruvian.cli import app as cli
+
+    out = tmp_path_factory.mktemp("motion") / "motion.json"
+    result = CliRunner().invoke(cli, ["motion", str(ROOT / "examples" / "motion" /
+                                                    "reach_21dof.yaml"), "-o", str(out)])
+    assert result.exit_code in (0, 1), result.output
+    return out
+
+
+@pytest.fixture(scope="session")
+def zones_dir(tmp_path_factory) -> Path:
+    """A small zones folder (6³ grid around the cockpit hot point, reaching past the
+    envelope so some voxels are unreachable), written by vitruvian.workspace.zones."""
+    from vitruvian import workspace as ws
+    from vitruvian.posture.taskfile import load_task
+
+    out = tmp_path_factory.mktemp("zones")
+    rec = ws.recipe_from_task(load_task(TASK))
+    ws.zones(rec, out, shape=6, box=((0.15, -0.65, 0.55), (1.45, 0.35, 1.55)),
+             scheduler="sync")
+    return out

@@ -8,7 +8,8 @@ Example (starts a server)::
 
 Built on viser (the ``viewer`` extra). :func:`view` draws a ``(model, state)`` and returns a
 handle with ``update(state)``; :class:`ViewerApp` is the full application behind
-``vitruvian serve``.
+``vitruvian serve``, with the workspace layers (:class:`EnvelopeLayer`, :class:`ZoneLayer`)
+and motion playback (:class:`MotionPlayer`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from vitruvian.viewer._deps import viser
 from vitruvian.viewer.app import ViewerApp
 from vitruvian.viewer.body import BodyView, body_mesh, capsule_body
 from vitruvian.viewer.ik import Frame, IKSession, standard_ik
+from vitruvian.viewer.layers import EnvelopeLayer, ZoneLayer
+from vitruvian.viewer.playback import MotionPlayer
 from vitruvian.viewer.scene import Layer
 
 
@@ -38,4 +41,4 @@ def view(model: Any, state: Any, *, host: str = "127.0.0.1", port: int = 8080) -
 
 
 __all__ = ["ViewerApp", "view", "BodyView", "body_mesh", "capsule_body", "IKSession", "Frame",
-           "standard_ik", "Layer"]
+           "standard_ik", "Layer", "EnvelopeLayer", "ZoneLayer", "MotionPlayer"]

@@ -6,6 +6,7 @@ scene (:mod:`.scene`), the IK worker (:mod:`.ik`) and the control panel (:mod:`.
 
 from __future__ import annotations
 
+import copy
 import html
 import threading
 import time
@@ -22,6 +23,8 @@ from vitruvian.posture.taskfile import Task, read_task_data
 from vitruvian.viewer._deps import viser
 from vitruvian.viewer.body import BodyView, body_mesh, quaternions
 from vitruvian.viewer.ik import Frame, IKSession
+from vitruvian.viewer.layers import EnvelopeLayer, ZoneLayer, load_zone_volume
+from vitruvian.viewer.playback import MotionPlayer, load_motion
 from vitruvian.viewer.scene import Layer, draw_floor, draw_obstacle, draw_seat
 
 DEFAULT_TASK: dict = {
@@ -32,6 +35,7 @@ DEFAULT_TASK: dict = {
 }
 HAND_AXIS = (0.0, 0.0, -1.0)          # the hand's long axis in its segment frame (fingers)
 _OK_RGB, _BAD_RGB = (40, 170, 90), (220, 60, 50)
+_PATH_RGB = (235, 140, 30)            # a motion's end-effector path
 
 
 class ViewerApp:
@@ -44,12 +48,28 @@ class ViewerApp:
         output: Folder for exported files.
         body: ``"skin"`` (the anthropometric skin when available) or ``"capsules"``.
         shadows: Cast shadows (off is lighter for software-rendered browsers).
+        envelope: Show the reach envelope at start: True (the chain of the first hot point's
+            arm with the spine) or a chain such as ``"spine,left_arm"``.
+        zones: A zones output directory (``vitruvian zones TASK -o DIR``) to show at start.
+        motion: A motion file (``vitruvian motion TASK -o motion.json``) to play.
+
+    Raises:
+        InputError: a bad task file, zones directory or motion file (the server is not left
+            running).
     """
 
     def __init__(self, task: str | Path | dict | None = None, *, host: str = "127.0.0.1",
                  port: int = 8080, output: str | Path = "out/viewer",
-                 body: str = "skin", shadows: bool = True, verbose: bool = False) -> None:
+                 body: str = "skin", shadows: bool = True, verbose: bool = False,
+                 envelope: bool | str = False, zones: str | Path | None = None,
+                 motion: str | Path | None = None) -> None:
         data, base = _task_data(task)
+        self.envelope: EnvelopeLayer | None = None
+        self.zones: ZoneLayer | None = None
+        self.player: MotionPlayer | None = None
+        self._pose_lock = threading.RLock()
+        self._zones_lock = threading.Lock()
+        self._zones_serial = 0
         self.output = Path(output)
         self.body_source = body
         self.shadows = bool(shadows)
@@ -61,6 +81,7 @@ class ViewerApp:
         self._closing = False
         self.session = IKSession(data, base=base, publish=self._publish, on_error=self.error,
                                  on_task=self._task_changed)
+        self.envelope_chain = _default_chain(self.session.task)
         self.server = viser.ViserServer(host=host, port=port, label="vitruvian",
                                         verbose=verbose)
         self.host = host
@@ -76,6 +97,16 @@ class ViewerApp:
         self._panel_thread = threading.Thread(target=self._panel_loop, name="vitruvian-panel",
                                               daemon=True)
         self._panel_thread.start()
+        try:
+            if envelope:
+                self.show_envelope(envelope if isinstance(envelope, str) else None)
+            if zones is not None:
+                self.load_zones(zones)
+            if motion is not None:
+                self.load_motion(motion)
+        except BaseException:
+            self.close()
+            raise
 
     # ---------------------------------------------------------------- public
     @property
@@ -91,17 +122,155 @@ class ViewerApp:
     def task(self) -> Task:
         return self.session.task
 
+    @property
+    def shown_q(self) -> np.ndarray:
+        """The posture the avatar shows (n_dof,) [rad or m]: the motion's while one plays,
+        else the IK posture."""
+        player = self.player
+        if player is not None and player.active and len(player.q):
+            return player.q
+        return self.session.q
+
     def add_layer(self, name: str, layer: Layer) -> None:
-        """Add a drawable that follows the posture (see :class:`~.scene.Layer`)."""
+        """Add a drawable that follows the posture (see :class:`~.scene.Layer`); a layer of
+        the same name is removed first."""
+        self.remove_layer(name)
         self.layers[name] = layer
-        layer.update(self.model, self.session.q)
+        layer.update(self.model, self.shown_q)
+
+    def remove_layer(self, name: str) -> None:
+        layer = self.layers.pop(name, None)
+        if layer is not None:
+            layer.remove()
+
+    # ---------------------------------------------------------------- workspace layers
+    def show_envelope(self, chain: str | None = None) -> EnvelopeLayer:
+        """Show the reach envelope of ``chain`` (e.g. ``"spine,right_arm"``; default the
+        last chain shown, at first the first hot point's arm with the spine) as a
+        translucent surface; it is rebuilt when the body or the task's posture changes."""
+        from vitruvian.workspace import parse_chain
+
+        chain = chain or self.envelope_chain
+        parse_chain(chain, self.model)                 # a bad chain fails here, by name
+        self.envelope_chain = chain
+        if self.envelope is not None:
+            self.envelope.set_chain(chain)
+        else:
+            self.envelope = EnvelopeLayer(self.server, chain=chain,
+                                          base=lambda: self.session.task.problem.q_initial,
+                                          on_change=self._envelope_changed,
+                                          on_error=self.error)
+            self.add_layer("reach_envelope", self.envelope)
+        self._envelope_changed()
+        return self.envelope
+
+    def hide_envelope(self) -> None:
+        self.remove_layer("reach_envelope")
+        self.envelope = None
+        self._envelope_changed()
+
+    def _envelope_changed(self) -> None:
+        tab = getattr(getattr(self, "panel", None), "workspace", None)
+        if tab is not None:
+            tab.envelope_changed()
+
+    def load_zones(self, directory: str | Path, *, measure: str | None = None) -> ZoneLayer:
+        """Show a zones output directory with its three cut planes (replacing any shown).
+
+        Raises:
+            InputError: not a zones directory, or an unknown measure.
+        """
+        with self._zones_lock:
+            return self._load_zones(directory, measure)
+
+    def _load_zones(self, directory: str | Path, measure: str | None) -> ZoneLayer:
+        volume = load_zone_volume(directory)
+        old = self.zones
+        cuts = None
+        if old is not None:
+            cuts = {plane: old.cut(plane) for plane in old.index}
+        elif self.session.targets:                 # through the first hot point
+            where = next(iter(self.session.targets.values()))
+            cuts = {"xy": where[2], "xz": where[1], "yz": where[0]}
+        # a fresh scene name, so that removing the old layer leaves the new one's nodes
+        self._zones_serial += 1
+        layer = ZoneLayer(self.server, volume, source=str(directory), cuts=cuts,
+                          name=f"/workspace/zones/{self._zones_serial}",
+                          measure=measure or (old.measure if old is not None else "discomfort"),
+                          unreachable=old.unreachable if old is not None else "transparent")
+        self.zones = layer
+        self.add_layer("zones", layer)
+        tab = getattr(getattr(self, "panel", None), "workspace", None)
+        if tab is not None:
+            tab.zones_changed()
+        return layer
+
+    def unload_zones(self) -> None:
+        """Remove the zone volume and its planes."""
+        self.remove_layer("zones")
+        self.zones = None
+        tab = getattr(getattr(self, "panel", None), "workspace", None)
+        if tab is not None:
+            tab.zones_changed()
+
+    # ---------------------------------------------------------------- motion playback
+    def load_motion(self, path: str | Path, *, source: str | None = None) -> MotionPlayer:
+        """Load a motion file and show its first frame (playback is paused).
+
+        Raises:
+            InputError: not a motion file, or DOFs the model does not have.
+        """
+        motion = load_motion(path)
+        player = MotionPlayer(motion, self.model, self._show_motion,
+                              rest=self.session.q, source=source or str(path))
+        old, self.player = self.player, player
+        if old is not None:
+            old.close()
+        self._draw_motion_paths(player)
+        player.seek(player.start)
+        tab = getattr(getattr(self, "panel", None), "motion", None)
+        if tab is not None:
+            tab.motion_changed()
+        return player
+
+    def release_motion(self) -> None:
+        """Hand the avatar back to IK (the motion stays loaded)."""
+        player = self.player
+        if player is None or not player.active:
+            return
+        player.release()
+        with self._pose_lock:
+            self.body.update(self.session.q)
+            for layer in list(self.layers.values()):
+                layer.update(self.model, self.session.q)
+            self.server.flush()
+
+    def _draw_motion_paths(self, player: MotionPlayer) -> None:
+        """The end-effector paths of the motion as thin lines (world, [m])."""
+        for handle in getattr(self, "_motion_paths", []):
+            handle.remove()
+        self._motion_paths = []
+        for key, track in player.paths().items():
+            pts = np.stack([track[:-1], track[1:]], axis=1).astype(np.float32)
+            self._motion_paths.append(self.server.scene.add_line_segments(
+                f"/motion/path/{key}", pts, colors=_PATH_RGB, thickness=3.0,
+                thickness_units="screen"))
+
+    def _show_motion(self, q: np.ndarray) -> None:
+        with self._pose_lock:
+            self.body.update(q)
+            for layer in list(self.layers.values()):
+                layer.update(self.model, q)
+            self.server.flush()
 
     def set_hot_point(self, key: str, position: Any) -> None:
-        """Move hot point ``key`` to ``position`` [m] (as the gizmo and the panel do)."""
+        """Move hot point ``key`` to ``position`` [m] (as the gizmo and the panel do); a
+        motion being shown hands the avatar back to IK."""
         position = _vector(position, f"hot point {key!r}")
         if key not in self.session.targets:
             raise InputError(f"{key!r} is not a hot point; the hot points are "
                              f"{', '.join(self.session.targets) or 'none'}.")
+        self.release_motion()
         gizmo = self._gizmos.get(key)
         if gizmo is not None:
             gizmo.position = position
@@ -115,6 +284,7 @@ class ViewerApp:
             raise InputError(f"no landmark named {landmark!r}; see Model.landmark_names.")
         if landmark in self.session.targets:
             return
+        self.release_motion()
         where = np.asarray(landmark_positions(self.model, self.session.q)[landmark], float)
 
         group = _limb_group(self.model, landmark)
@@ -171,6 +341,8 @@ class ViewerApp:
 
     def close(self) -> None:
         self._closing = True
+        if self.player is not None:
+            self.player.close()
         self._panel_dirty.set()
         self.session.close()
         self.server.stop()
@@ -280,9 +452,20 @@ class ViewerApp:
         self.body.free = task.problem.free_indices
         self._draw_task(task)
         self.panel.task_changed(task)
+        player = self.player
+        if player is not None:
+            try:
+                player.set_model(task.model, rest=self.session.q)
+            except VitruvianError as err:
+                self.release_motion()
+                self.error(str(err))
+            else:
+                player.refresh()
+                self.panel.motion.body_changed()
 
     def _make_drag(self, key: str):
         def on_update(event: Any) -> None:
+            self.release_motion()
             where = tuple(float(x) for x in event.target.position)
             self._markers[key].position = where
             self.session.update({key: where})
@@ -291,6 +474,7 @@ class ViewerApp:
 
     def _make_turn(self, key: str, segment: str):
         def on_update(event: Any) -> None:
+            self.release_motion()
             wxyz = np.asarray(event.target.wxyz, float)
             R = viser.transforms.SO3(wxyz).as_matrix()
             self.session.update(orientations={key: tuple(R @ np.array(HAND_AXIS))})
@@ -303,8 +487,16 @@ class ViewerApp:
 
     # ---------------------------------------------------------------- frames
     def _publish(self, frame: Frame) -> None:
-        """Called on the IK worker for each new posture: send the posture out."""
-        self.body.update(frame.q)
+        """Called on the IK worker for each new posture: send the posture out (the avatar
+        stays on the motion while one is shown)."""
+        with self._pose_lock:
+            self._publish_locked(frame)
+
+    def _publish_locked(self, frame: Frame) -> None:
+        player = self.player
+        following = player is not None and player.active
+        if not following:
+            self.body.update(frame.q)
         landmarks = None
         for key, error in frame.target_errors.items():
             marker = self._markers.get(key)
@@ -328,8 +520,9 @@ class ViewerApp:
                         thickness_units="screen")
                 else:
                     link.points = pts
-        for layer in self.layers.values():
-            layer.update(self.model, frame.q)
+        shown = self.shown_q if following else frame.q
+        for layer in list(self.layers.values()):
+            layer.update(self.model, shown)
         self.server.flush()
         with self._frame_lock:
             self._times.append(time.perf_counter())
@@ -373,18 +566,52 @@ def _vector(value: Any, where: str) -> tuple[float, float, float]:
     return v  # type: ignore[return-value]
 
 
+def _default_chain(task: Task) -> str:
+    """The envelope chain of the first hot point's arm, with the spine."""
+    reaches = task.problem.reaches
+    side = "left" if reaches and reaches[0].point.startswith("left_") else "right"
+    return f"spine,{side}_arm"
+
+
+def posture_task_data(data: Any, where: str = "task") -> Any:
+    """A posture task object from a task object that may be a motion task (``vitruvian
+    motion`` files add ``duration``, ``time_steps``, ``path``, ``dynamics``…): the motion
+    fields are validated, then dropped; a motion task's defaults (free spine and right arm)
+    are kept. Anything else is returned unchanged.
+
+    Raises:
+        InputError: a bad motion field (named, with the allowed values).
+    """
+    if not isinstance(data, dict):
+        return data
+    from vitruvian.motion.taskfile import MotionTaskSpec
+    from vitruvian.posture.taskfile import TaskSpec, validate_spec
+
+    motion_keys = set(MotionTaskSpec.model_fields) - set(TaskSpec.model_fields)
+    if not motion_keys & set(data):
+        return data
+    validate_spec(MotionTaskSpec, data, where)
+    out = {k: v for k, v in data.items() if k not in motion_keys}
+    if "free" not in out:
+        out["free"] = list(MotionTaskSpec.model_fields["free"].default)
+    measures = {k: v for k, v in (out.get("measures") or {}).items() if k != "torque"}
+    out["measures"] = measures or {"discomfort": 1.0}
+    return out
+
+
 def _task_data(task: str | Path | dict | None) -> tuple[dict, Path | None]:
     if task is None:
         return dict(DEFAULT_TASK), None
     if isinstance(task, dict):
-        return task, None
-    from vitruvian.posture.taskfile import load_task
+        return posture_task_data(task), None
+    from vitruvian.posture.taskfile import parse_task
 
     path = Path(task)
-    load_task(path)                     # validates, with errors naming the file
-    data = read_task_data(path)
+    where = f"task file {str(path)!r}"
+    data = posture_task_data(read_task_data(path), where)
     if not isinstance(data, dict):
-        raise InputError(f"task file {str(path)!r}: expected a mapping of task fields.")
+        raise InputError(f"{where}: expected a mapping of task fields.")
+    parse_task(copy.deepcopy(data), where=where, base=path.parent)   # errors name the file
     return data, path.parent
 
 

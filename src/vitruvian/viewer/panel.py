@@ -42,6 +42,8 @@ class Panel:
         self._measure_tab = tabs.add_tab("Measures")
         self._task_tab = tabs.add_tab("Task")
         self._view_tab = tabs.add_tab("View")
+        self._workspace_tab = tabs.add_tab("Workspace")
+        self._motion_tab = tabs.add_tab("Motion")
         self._file_tab = tabs.add_tab("Files")
         self._hot_widgets: dict[str, Any] = {}
         self._hot_container: Any = None
@@ -50,6 +52,10 @@ class Panel:
         self._build_measure_tab()
         self._build_task_tab()
         self._build_view_tab()
+        from vitruvian.viewer.tabs import MotionTab, WorkspaceTab
+
+        self.workspace = WorkspaceTab(app, self._workspace_tab, self._guard)
+        self.motion = MotionTab(app, self._motion_tab, self._guard)
         self._build_file_tab()
         self.task_changed(app.task)
 
@@ -287,9 +293,10 @@ class Panel:
 
     def _load_path(self, event: Any) -> None:
         from vitruvian.posture.taskfile import read_task_data
+        from vitruvian.viewer.app import posture_task_data
 
         path = Path(self.path.value)
-        data = read_task_data(path)
+        data = posture_task_data(read_task_data(path), f"task file {str(path)!r}")
         if not isinstance(data, dict):
             raise InputError(f"task file {str(path)!r}: expected a mapping of task fields.")
         self.app.session.replace(data, base=path.parent)
@@ -305,7 +312,9 @@ class Panel:
                              f"{str(err).splitlines()[0]}") from err
         if not isinstance(data, dict):
             raise InputError(f"uploaded task {file.name!r}: expected a mapping of task fields.")
-        self.app.session.replace(data)
+        from vitruvian.viewer.app import posture_task_data
+
+        self.app.session.replace(posture_task_data(data, f"uploaded task {file.name!r}"))
 
     def _deliver(self, event: Any, name: str, content: bytes) -> None:
         out = self.app.output

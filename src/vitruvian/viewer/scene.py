@@ -78,8 +78,12 @@ def draw_seat(server: Any, model: Model, q: np.ndarray) -> list[Any]:
         return []
     points = landmark_positions(model, q)
     seat, back = np.asarray(points["seat_contact"]), np.asarray(points["back_contact"])
-    if seat[2] < 0.25:                    # standing: no seat
+    if seat[2] < 0.25:                    # on the floor: no seat
         return []
+    if "right_hip" in points and "right_knee" in points:
+        thigh = np.asarray(points["right_knee"]) - np.asarray(points["right_hip"])
+        if thigh[2] < -0.7 * np.linalg.norm(thigh):      # thighs hanging down: standing
+            return []
     rgb = (70, 76, 88)
     cushion = server.scene.add_box("/props/seat", color=rgb, dimensions=(0.50, 0.52, 0.08),
                                    position=(seat[0] + 0.12, seat[1], seat[2] - 0.04))
