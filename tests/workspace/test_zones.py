@@ -81,31 +81,67 @@ def test_one_and_two_dask_workers_identical_files(model, tmp_path):
     assert all(a[k] == b[k] for k in a)
 
 
-def test_killed_run_resumes_to_identical_files(tmp_path):
-    args = [sys.executable, "-m", "vitruvian.cli.__main__", "zones", str(EXAMPLE),
-            "--resolution", "0.15", "--scheduler", "sync", "--no-progress"]
-    full = tmp_path / "full"
-    subprocess.run(args + ["-o", str(full)], check=True, capture_output=True, timeout=300)
-    n_chunks = len(list((full / "chunks").glob("chunk_*.npz")))
-    part = tmp_path / "part"
-    proc = subprocess.Popen(args + ["-o", str(part)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    deadline = time.time() + 240
+COARSE = [sys.executable, "-m", "vitruvian.cli.__main__", "zones", str(EXAMPLE),
+          "--resolution", "0.25", "--no-progress"]
+
+
+@pytest.fixture(scope="module")
+def coarse_full(tmp_path_factory):
+    """An uninterrupted in-process run of the example on a 25 cm grid (9 chunks)."""
+    out = tmp_path_factory.mktemp("zones") / "full"
+    subprocess.run(COARSE + ["--scheduler", "sync", "-o", str(out)], check=True,
+                   capture_output=True, timeout=300)
+    return out
+
+
+def _chunks(d: Path) -> int:
+    return len(list((d / "chunks").glob("chunk_*.npz"))) if (d / "chunks").exists() else 0
+
+
+def _gone(pgid: int, timeout: float = 10.0) -> bool:
+    """True once no process of the group is left."""
+    deadline = time.time() + timeout
     while time.time() < deadline:
-        done = len(list((part / "chunks").glob("chunk_*.npz"))) if (part / "chunks").exists() \
-            else 0
-        if done >= n_chunks // 2:
-            break
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
         time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    done = len(list((part / "chunks").glob("chunk_*.npz")))
+    return False
+
+
+@pytest.mark.parametrize("scheduler", [["--scheduler", "sync"],
+                                       ["--scheduler", "local", "--workers", "2"]],
+                         ids=["in-process", "dask-processes"])
+def test_killed_run_resumes_to_identical_files(coarse_full, tmp_path, scheduler):
+    """SIGKILL the whole run (the CLI and, with Dask, its worker processes) after some chunks
+    are written; --resume finishes it with files byte-identical to an uninterrupted in-process
+    run (so also identical across schedulers)."""
+    n_chunks = _chunks(coarse_full)
+    assert n_chunks >= 6
+    part = tmp_path / "part"
+    proc = subprocess.Popen(COARSE + scheduler + ["-o", str(part)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 240
+        while time.time() < deadline and _chunks(part) < 2 and proc.poll() is None:
+            time.sleep(0.02)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert _gone(proc.pid), "processes of the killed run are still alive"
+    done = _chunks(part)
     assert 0 < done < n_chunks
     assert not (part / "zones.csv").exists()
-    subprocess.run(args + ["-o", str(part), "--resume"], check=True, capture_output=True,
-                   timeout=300)
-    a, b = _files(full), _files(part)
-    assert a.keys() == b.keys() and all(a[k] == b[k] for k in a)
+    before = {p.name: p.stat().st_mtime_ns for p in (part / "chunks").glob("chunk_*.npz")}
+    res = subprocess.run(COARSE + scheduler + ["-o", str(part), "--resume"], check=False,
+                         capture_output=True, timeout=300, text=True)
+    assert res.returncode == 0, res.stderr
+    # the finished chunks were kept, not recomputed
+    assert all((part / "chunks" / name).stat().st_mtime_ns == t for name, t in before.items())
+    a, b = _files(coarse_full), _files(part)
+    assert a.keys() == b.keys() and len(a) > 20
+    assert all(a[k] == b[k] for k in a)
 
 
 def test_population_accommodation(tmp_path):
@@ -185,3 +221,99 @@ def test_cli_population_from_csv(tmp_path):
     assert len(lines) == 1 + 27
     shares = {float(line.split(",")[3]) for line in lines[1:]}
     assert shares <= {0.0, 0.5, 1.0}
+
+
+def _edited_model_file(path: Path, model, elbow_upper: float) -> Path:
+    import json
+
+    from vitruvian.io.model_file import model_to_dict
+
+    data = model_to_dict(model)
+    for dof in data["dofs"]:
+        if dof["name"] == "right_elbow_flexion":
+            dof["upper"] = elbow_upper
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_cli_reach_model_file(tmp_path, model):
+    """--model FILE: the file's model is used — also by Dask worker processes, which rebuild
+    an edited model from the file contents, not from its anthropometry."""
+    from typer.testing import CliRunner
+
+    from vitruvian.cli import app
+    from vitruvian.io import save_model
+
+    runner = CliRunner()
+    plain = save_model(model, tmp_path / "m.json")
+    stiff = _edited_model_file(tmp_path / "stiff.json", model, 0.3)   # elbow 0–17°
+    common = ["reach", "--chain", "right_arm", "--samples", "20000"]
+    out, volume = {}, {}
+    for name, f, extra in (("plain", plain, []), ("stiff", stiff, []),
+                           ("stiff-dask", stiff, ["--scheduler", "local", "--workers", "1"])):
+        res = runner.invoke(app, common + ["--model", str(f), "--points",
+                                           str(tmp_path / f"{name}.csv"), "-o",
+                                           str(tmp_path / f"{name}.stl")] + extra)
+        assert res.exit_code == 0, res.output
+        out[name] = np.loadtxt(tmp_path / f"{name}.csv", delimiter=",", skiprows=1)
+        volume[name] = float(res.output.split("volume ")[1].split(" m³")[0])
+    # an unedited model file is the library body; a stiff elbow (0–17°) cannot bring the
+    # hand in towards the shoulder: a far smaller reachable volume
+    default = ws.library_envelope("male", 50, chain="right_arm")
+    assert volume["plain"] == pytest.approx(default.volume, rel=0.02)
+    assert volume["stiff"] < 0.8 * volume["plain"]
+    np.testing.assert_array_equal(out["stiff"], out["stiff-dask"])
+    res = runner.invoke(app, ["reach", "--model", str(plain), "--percentile", "5", "-o",
+                              str(tmp_path / "x.stl")])
+    assert res.exit_code == 2 and "--model" in res.output
+
+
+def test_cli_zones_model_file(tmp_path):
+    """--model FILE replaces the task's human: the same zones as a task naming that body;
+    an edited model gives other zones, identical in process and on Dask workers."""
+    from typer.testing import CliRunner
+
+    from vitruvian.cli import app
+    from vitruvian.io import save_model
+
+    female = vt.Model.from_anthropometry(sex="female", percentile=5)
+    f = save_model(female, tmp_path / "female.json")
+    task = tmp_path / "female.yaml"
+    task.write_text(EXAMPLE.read_text().replace("{sex: male, percentile: 50}",
+                                                "{sex: female, percentile: 5}"))
+    runner = CliRunner()
+    common = ["zones", "--shape", "3", "--no-progress", "--scheduler", "sync"]
+    res = runner.invoke(app, common + [str(EXAMPLE), "--model", str(f), "-o",
+                                       str(tmp_path / "a")])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(app, common + [str(task), "-o", str(tmp_path / "b")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "a" / "zones.csv").read_bytes() == (tmp_path / "b" / "zones.csv").read_bytes()
+    stiff = _edited_model_file(tmp_path / "stiff.json", female, 0.3)
+    for name, extra in (("c", []), ("d", ["--scheduler", "local", "--workers", "1"])):
+        res = runner.invoke(app, common + [str(EXAMPLE), "--model", str(stiff), "-o",
+                                           str(tmp_path / name)] + extra)
+        assert res.exit_code == 0, res.output
+    c = (tmp_path / "c" / "zones.csv").read_bytes()
+    assert c == (tmp_path / "d" / "zones.csv").read_bytes()
+    assert c != (tmp_path / "a" / "zones.csv").read_bytes()
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "something-else"}')
+    res = runner.invoke(app, common + [str(EXAMPLE), "--model", str(bad), "-o",
+                                       str(tmp_path / "e")])
+    assert res.exit_code == 2 and "model" in res.output
+
+
+def test_task_fixed_dofs_stay_fixed_in_zones(tmp_path):
+    """A task's ``fixed`` DOFs are held in the zone problem (and in the envelope's base)."""
+    from vitruvian.posture.taskfile import load_task
+
+    task = tmp_path / "fixed.yaml"
+    task.write_text(EXAMPLE.read_text() + "fixed: {lumbar_flexion: 0.2}\n")
+    rec = ws.recipe_from_task(load_task(task))
+    assert rec.fixed == (("lumbar_flexion", 0.2),)
+    problem = rec.build()
+    k = problem.model.dof_index("lumbar_flexion")
+    assert k not in problem.free_indices
+    assert problem.full_q(problem.q_initial[problem.free_indices])[k] == pytest.approx(0.2)
+    assert rec.chain().base[k] == pytest.approx(0.2)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -12,7 +12,7 @@ from vitruvian.cli.options import Mass, ModelFile, Percentile, Sex, Stature, bui
 Scheduler = Annotated[str, typer.Option(
     "--scheduler", help="local (Dask processes on this machine), threads, sync (no Dask) or "
                         "a Dask scheduler address such as tcp://host:8786.")]
-Workers = Annotated[Optional[int], typer.Option("--workers", help="Local Dask workers "
+Workers = Annotated[int | None, typer.Option("--workers", help="Local Dask workers "
                                                                   "(default 2).")]
 Resume = Annotated[bool, typer.Option("--resume", help="Continue an interrupted run in the "
                                                         "output directory.")]
@@ -26,9 +26,9 @@ def reach_command(
                                                                 ".obj.")] = Path("reach.glb"),
     resolution: Annotated[float, typer.Option("--resolution", help="Voxel size [m].")] = 0.025,
     samples: Annotated[int, typer.Option("--samples", help="Joint-space samples.")] = 100_000,
-    points: Annotated[Optional[Path], typer.Option("--points", help="Also write the boundary "
+    points: Annotated[Path | None, typer.Option("--points", help="Also write the boundary "
                                                    "point cloud (CSV, m).")] = None,
-    volume: Annotated[Optional[Path], typer.Option("--volume", help="Also write the occupancy "
+    volume: Annotated[Path | None, typer.Option("--volume", help="Also write the occupancy "
                                                    "volume (.nrrd or .vti).")] = None,
     scheduler: Scheduler = "sync", workers: Workers = None,
     sex: Sex = "male", percentile: Percentile = None, stature: Stature = None,
@@ -65,16 +65,20 @@ def zones_command(
                                               "is swept over the grid.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Output directory.")] = Path(
         "zones"),
-    resolution: Annotated[Optional[float], typer.Option("--resolution",
+    resolution: Annotated[float | None, typer.Option("--resolution",
                                                         help="Grid spacing [m].")] = None,
-    shape: Annotated[Optional[int], typer.Option("--shape", help="Nodes per axis (instead of "
+    shape: Annotated[int | None, typer.Option("--shape", help="Nodes per axis (instead of "
                                                                  "--resolution).")] = None,
     normalise: Annotated[str, typer.Option("--normalise", help="max (seed: f/f_max) or range."
                                            )] = "max",
     scheduler: Scheduler = "local", workers: Workers = None, resume: Resume = False,
     progress: Annotated[bool, typer.Option("--progress/--no-progress")] = True,
+    model_file: ModelFile = None,
 ) -> None:
-    """Zone differentiation: discomfort, effort and joint displacement over a grid."""
+    """Zone differentiation: discomfort, effort and joint displacement over a grid.
+
+    The body is the task file's ``human``, or --model FILE (a model written by
+    'vitruvian model --json -o FILE', possibly edited), which replaces it."""
     from vitruvian.errors import InputError
     from vitruvian.posture.taskfile import load_task
     from vitruvian.workspace import recipe_from_task, zones
@@ -83,7 +87,8 @@ def zones_command(
         resolution = 0.05
     if resolution is not None and shape is not None:
         raise InputError("give --resolution or --shape, not both.")
-    rec = recipe_from_task(load_task(task))
+    model = build_model(model_file=model_file) if model_file is not None else None
+    rec = recipe_from_task(load_task(task), model=model)
     zv = zones(rec, output, resolution=resolution, shape=shape, normalise=normalise,
                scheduler=scheduler, workers=workers, resume=resume, progress=progress)
     typer.echo(f"{int(zv.reachable.sum())} of {zv.grid.size} grid points reached "
@@ -94,13 +99,13 @@ def zones_command(
 def population_command(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output directory.")] = Path(
         "population"),
-    bodies: Annotated[Optional[Path], typer.Option("--bodies", help="CSV of bodies (sex, "
+    bodies: Annotated[Path | None, typer.Option("--bodies", help="CSV of bodies (sex, "
                       "percentile or stature, body_mass); default 5th–95th female and male."
                                                    )] = None,
     chain: Annotated[str, typer.Option("--chain")] = "spine,right_arm",
     posture: Annotated[str, typer.Option("--posture")] = "standing",
-    resolution: Annotated[Optional[float], typer.Option("--resolution")] = None,
-    shape: Annotated[Optional[int], typer.Option("--shape")] = None,
+    resolution: Annotated[float | None, typer.Option("--resolution")] = None,
+    shape: Annotated[int | None, typer.Option("--shape")] = None,
     threshold: Annotated[float, typer.Option("--threshold", help="Comfort threshold: share of "
                                              "the population's largest discomfort.")] = 0.25,
     scheduler: Scheduler = "local", workers: Workers = None, resume: Resume = False,

@@ -4,14 +4,18 @@ Two independent constructions of the boundary of the set of points a chain's end
 
 * **sampled** (default, fast): dense sampling of joint space — each joint uniform within its
   limits or, with probability ``limit_probability``, exactly at a limit, because the envelope is
-  made of postures with joints at limits (workspace.md §3) — voxelised into an occupancy volume
-  (closed, holes filled); the boundary is extracted with marching cubes.
+  made of postures with joints at limits (workspace.md §3) — then Monte-Carlo boundary growth
+  (:func:`grow_boundary`: the outermost samples of the boundary cells get random neighbours in
+  joint space, round after round), voxelised into an occupancy volume (closed, holes filled);
+  the boundary is extracted with marching cubes.  No Jacobian and no optimiser are involved.
 * **jacobian**: points where the augmented Jacobian H_q* (Eq. 14) is rank-deficient.  For the
   human chains they are found as the farthest point along rays from the shoulder
-  (maximise t subject to x(q) = c + t·d, q within limits): its optimality condition is exactly
-  "the free joints' Jacobian columns lie in the plane normal to the multiplier", i.e. the
-  rank condition of workspace.md §3.  For small chains (≤ 3 joints) the limit patches of
-  workspace.md §4 steps 1–2 are enumerated.
+  (maximise t subject to x(q) = c + t·d, q within limits, IPOPT from several starts): its
+  optimality condition is exactly "the free joints' Jacobian columns lie in the plane normal to
+  the multiplier", i.e. the rank condition of workspace.md §3.  For small chains (≤ 6 joints)
+  the limit patches of workspace.md §4 steps 1–2 are enumerated.
+
+:func:`boundary_gaps` compares the two along the rays.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from vitruvian.workspace.grid import Grid
 
 
 # --------------------------------------------------------------------------- sampling
-def sample_joints(chain: ChainLike, n: int, *, seed: int = 0,
+def sample_joints(chain: ChainLike, n: int, *, seed: Any = 0,
                   limit_probability: float = 0.3) -> np.ndarray:
     """``n`` joint vectors (n, n_joints) [rad]: uniform within the limits, each joint at its
     lower or upper limit with probability ``limit_probability`` (half each)."""
@@ -44,7 +48,7 @@ def sample_joints(chain: ChainLike, n: int, *, seed: int = 0,
     # Synergies (e.g. the same bending at every spine level): in half of the samples the
     # joints of a synergy share one normalised value — the envelope's extremes need the
     # levels to bend together, which independent draws almost never do.
-    for group in getattr(chain, "synergies", lambda: [])():
+    for group in getattr(chain, "synergies", list)():
         shared = rng.random(n) < 0.5
         s[np.ix_(shared, group)] = s[shared][:, [group[0]]]
     return lo + s * (hi - lo)
@@ -161,7 +165,7 @@ class ReachEnvelope:
         return path
 
     @classmethod
-    def load(cls, path: str | Path) -> "ReachEnvelope":
+    def load(cls, path: str | Path) -> ReachEnvelope:
         """Read an envelope written by :meth:`save`."""
         with np.load(path, allow_pickle=False) as data:
             chain, label, token = (str(s) for s in data["meta"])
@@ -205,74 +209,72 @@ def envelope_from_points(points: np.ndarray, *, resolution: float, chain: str = 
     return ReachEnvelope(chain, label, grid, occ, boundary, vertices, faces, anchor, token)
 
 
-def reach_envelope(chain: ChainLike, *, resolution: float = 0.025, samples: int = 100_000,
-                   seed: int = 0, limit_probability: float = 0.3, refine: int = 8,
-                   refine_samples: int = 4000, scheduler: Any = None,
-                   workers: int | None = None, progress: bool = False) -> ReachEnvelope:
+def reach_envelope(chain: ChainLike, *, resolution: float = 0.025, samples: int = 50_000,
+                   seed: int = 0, limit_probability: float = 0.3, refine: int = 120,
+                   children: int = 2, step: float = 0.02, move_probability: float = 0.3,
+                   snap_probability: float = 0.05, parent_cell: float | None = None,
+                   scheduler: Any = None, workers: int | None = None,
+                   progress: bool = False) -> ReachEnvelope:
     """The sampled reach envelope of ``chain``.
+
+    Joint space is sampled (:func:`sample_joints`), then the sampled boundary is grown
+    outwards (:func:`grow_boundary`): each round, the outermost sample of every boundary cell
+    (cells of ``parent_cell``) gets ``children`` random neighbours in joint space; whatever
+    they reach is kept.  No Jacobian, no optimiser: the envelope stays independent of
+    :func:`ray_boundary`.
 
     Args:
         chain: A :class:`~vitruvian.workspace.Chain` (or any :class:`ChainLike`).
         resolution: Voxel size [m].
-        samples: Joint-space samples.
-        seed: Random seed (results are identical for a seed, whatever the workers).
-        limit_probability: Share of joint values put exactly at a limit.
-        refine: Boundary-push rounds.
-        refine_samples: Outermost samples pushed per round.
+        samples: Initial joint-space samples.
+        seed: Random seed (results are identical for a seed, whatever the scheduler and the
+            number of workers).
+        limit_probability: Share of the initial joint values put exactly at a limit.
+        refine: Boundary-growth rounds (0: plain sampling).
+        children: Random neighbours per boundary sample and round.
+        step: Standard deviation of a child's joint steps, as a share of each joint's range.
+        move_probability: Chance that a child's joint takes a step.
+        snap_probability: Chance that a child's joint jumps to one of its limits.
+        parent_cell: Cell size of the growth front [m] (default 2 × ``resolution``).
         scheduler: None (in process), ``"local"``, ``"threads"`` or a Dask address
-            (``tcp://host:8786``): the samples are drawn in chunks of 50 000 through Dask.
+            (``tcp://host:8786``): the initial samples are drawn in chunks of 50 000 through
+            Dask (the growth rounds depend on each other and run here).
         workers: Local Dask workers.
         progress: Show a progress bar.
 
     Raises:
-        InputError: resolution ≤ 0 or samples < 1000.
+        InputError: resolution ≤ 0, samples < 1000, a negative growth setting or a
+            probability outside [0, 1].
     """
     if not (resolution > 0):
         raise InputError(f"resolution must be a positive length in metres, e.g. 0.02; got "
                          f"{resolution!r}.")
     if samples < 1000:
         raise InputError(f"samples must be at least 1000; got {samples}.")
+    for name, value in (("refine", refine), ("children", children), ("step", step)):
+        if not value >= 0:
+            raise InputError(f"{name} must be ≥ 0; got {value!r}.")
+    for name, value in (("move_probability", move_probability),
+                        ("snap_probability", snap_probability)):
+        if not 0 <= value <= 1:
+            raise InputError(f"{name} must be a probability in [0, 1]; got {value!r}.")
     anchor = chain.anchor() if isinstance(chain, Chain) else np.zeros(chain.dim)
-    if scheduler is None:
-        x = sample_joints(chain, samples, seed=seed, limit_probability=limit_probability)
-        points = chain.fk(x)
-    else:
-        from vitruvian.workspace.execution import run_tasks
+    size = 50_000
+    jobs = [(chain, min(size, samples - k), seed, k // size, limit_probability)
+            for k in range(0, samples, size)]
+    parts: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    from vitruvian.workspace.execution import run_tasks
 
-        size = 50_000
-        jobs = [(chain, min(size, samples - k), seed * 1_000_003 + k // size, limit_probability)
-                for k in range(0, samples, size)]
-        parts: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        run_tasks(_sample_job, jobs, scheduler=scheduler, workers=workers, progress=progress,
-                  on_result=lambda i, r: parts.__setitem__(i, r), label="reach samples")
-        x = np.vstack([parts[i][0] for i in range(len(jobs))])
-        points = np.vstack([parts[i][1] for i in range(len(jobs))])
-    # Boundary push (the sampling oracle's refinement): for the outermost samples (per
-    # boundary cell, the one farthest from the anchor), move each joint towards the limit that
-    # increases the distance from the anchor (sign of Jᵀ r̂), with a step chosen from a few
-    # trial lengths; repeated, the sampled boundary settles on the envelope, where joints sit at
-    # limits (workspace.md §3).
-    for _ in range(refine):
-        idx = _outermost(points, anchor, resolution)
-        if len(idx) > refine_samples:
-            idx = idx[np.argsort(-np.linalg.norm(points[idx] - anchor, axis=1),
-                                 kind="stable")[:refine_samples]]
-        xb, pb = x[idx], points[idx]
-        r = pb - anchor
-        r /= np.maximum(np.linalg.norm(r, axis=1, keepdims=True), 1e-12)
-        J = _jacobians(chain, xb)                               # (N, dim, n)
-        grad = np.einsum("nd,ndk->nk", r, J)
-        best_x, best_p, best_d = xb, pb, np.einsum("nd,nd->n", pb - anchor, r)
-        for frac in (0.03, 0.1, 0.3, 1.0):
-            target = np.where(grad > 0, chain.upper, chain.lower)
-            xn = xb + frac * (target - xb)
-            pn = chain.fk(xn)
-            dn = np.einsum("nd,nd->n", pn - anchor, r)
-            better = dn > best_d
-            best_x = np.where(better[:, None], xn, best_x)
-            best_p = np.where(better[:, None], pn, best_p)
-            best_d = np.where(better, dn, best_d)
-        x, points = np.vstack([x, best_x]), np.vstack([points, best_p])
+    run_tasks(_sample_job, jobs, scheduler=scheduler, workers=workers, progress=progress,
+              on_result=lambda i, r: parts.__setitem__(i, r), label="reach samples")
+    x = np.vstack([parts[i][0] for i in range(len(jobs))])
+    points = np.vstack([parts[i][1] for i in range(len(jobs))])
+    if refine and children:
+        grown = grow_boundary(chain, x, points, anchor, rounds=refine, children=children,
+                              step=step, move_probability=move_probability,
+                              snap_probability=snap_probability,
+                              cell=parent_cell or 2 * resolution, seed=seed)
+        points = np.vstack([points, grown])
     label = ""
     if isinstance(chain, Chain):
         a = chain.model.anthropometry
@@ -283,35 +285,112 @@ def reach_envelope(chain: ChainLike, *, resolution: float = 0.025, samples: int 
                                 anchor=anchor, token=token)
 
 
-def _sample_job(chain: ChainLike, n: int, seed: int,
+def _sample_job(chain: ChainLike, n: int, seed: int, chunk: int,
                 limit_probability: float) -> tuple[np.ndarray, np.ndarray]:
-    x = sample_joints(chain, n, seed=seed, limit_probability=limit_probability)
+    x = sample_joints(chain, n, seed=[seed, chunk], limit_probability=limit_probability)
     return x, chain.fk(x)
 
 
-def _jacobians(chain: ChainLike, x: np.ndarray) -> np.ndarray:
-    if isinstance(chain, Chain):
-        from vitruvian.kinematics import position_jacobian
+class _Front:
+    """Per cell of a regular grid, the sample farthest from the anchor (the growth front).
 
-        out = np.empty((len(x), 3, chain.n))
-        for k in range(0, len(x), 1000):
-            J = position_jacobian(chain.model, chain.full_q(x[k:k + 1000]), chain.point)
-            out[k:k + 1000] = np.asarray(J)[..., chain.indices]
-        return out
-    return np.stack([chain.jacobian(v) for v in x])
+    The grid grows when samples land outside it."""
+
+    def __init__(self, points: np.ndarray, anchor: np.ndarray, cell: float, n: int) -> None:
+        self.anchor, self.cell, self.n = anchor, cell, n
+        self.lo = np.floor(points.min(0) / cell) - 4
+        self.shape = np.ceil(points.max(0) / cell - self.lo).astype(int) + 5
+        self.dist = np.full(int(np.prod(self.shape)), -np.inf)
+        self.x = np.zeros((self.dist.size, n))
+
+    def _cells(self, points: np.ndarray) -> np.ndarray | None:
+        ijk = np.floor(points / self.cell - self.lo).astype(int)
+        if ijk.min() < 0 or np.any(ijk.max(0) >= self.shape):
+            return None
+        return np.ravel_multi_index(tuple(ijk.T), tuple(self.shape))
+
+    def _regrid(self, points: np.ndarray) -> None:
+        keep = np.flatnonzero(self.dist > -np.inf)
+        old_ijk = np.stack(np.unravel_index(keep, tuple(self.shape)), 1) + self.lo
+        lo = np.minimum(self.lo, np.floor(points.min(0) / self.cell) - 4)
+        hi = np.maximum(self.lo + self.shape, np.ceil(points.max(0) / self.cell) + 5)
+        dist, x = self.dist[keep], self.x[keep]
+        self.lo, self.shape = lo, (hi - lo).astype(int)
+        self.dist = np.full(int(np.prod(self.shape)), -np.inf)
+        self.x = np.zeros((self.dist.size, self.n))
+        flat = np.ravel_multi_index(tuple((old_ijk - lo).astype(int).T), tuple(self.shape))
+        self.dist[flat], self.x[flat] = dist, x
+
+    def add(self, x: np.ndarray, points: np.ndarray) -> None:
+        cells = self._cells(points)
+        if cells is None:
+            self._regrid(points)
+            cells = self._cells(points)
+        r = points - self.anchor
+        d = np.sqrt(np.einsum("nd,nd->n", r, r))
+        better = np.flatnonzero(d > self.dist[cells])
+        better = better[np.argsort(d[better], kind="stable")]     # the farthest is set last
+        self.dist[cells[better]] = d[better]
+        self.x[cells[better]] = x[better]
+
+    def boundary(self) -> np.ndarray:
+        """Flat indices of occupied cells with an empty face neighbour (holes closed)."""
+        occ = (self.dist > -np.inf).reshape(tuple(self.shape))
+        structure = ndimage.generate_binary_structure(occ.ndim, 1)
+        solid = ndimage.binary_closing(occ, structure, border_value=0) | occ
+        # fill enclosed holes: empty components that do not touch the grid's faces
+        # (one labelling pass; binary_fill_holes iterates dilations and is ~5× slower here)
+        empty, _ = ndimage.label(~solid, structure)
+        outside = np.unique(np.concatenate([np.take(empty, i, axis=a).ravel()
+                                            for a in range(occ.ndim) for i in (0, -1)]))
+        solid |= ~np.isin(empty, outside[outside > 0]) & (empty > 0)
+        edge = occ & ~ndimage.binary_erosion(solid, structure, border_value=0)
+        return np.flatnonzero(edge.ravel())
 
 
-def _outermost(points: np.ndarray, anchor: np.ndarray, resolution: float) -> np.ndarray:
-    """Indices of the sample farthest from the anchor in each boundary cell."""
-    grid, occ = occupancy_from_points(points, resolution)
-    ijk, _ = grid.index(points)
-    cell = np.ravel_multi_index(tuple(ijk.T), grid.shape)
-    on = boundary_mask(occ).ravel()[cell]
-    d = np.linalg.norm(points - anchor, axis=1)
-    sel = np.flatnonzero(on)
-    order = sel[np.lexsort((d[sel], cell[sel]))]
-    last = np.r_[cell[order][1:] != cell[order][:-1], True]
-    return order[last]
+def grow_boundary(chain: ChainLike, x: np.ndarray, points: np.ndarray, anchor: np.ndarray, *,
+                  rounds: int = 120, children: int = 2, step: float = 0.02,
+                  move_probability: float = 0.3, snap_probability: float = 0.05,
+                  cell: float = 0.05, seed: int = 0) -> np.ndarray:
+    """Grow a sampled workspace outwards (Monte-Carlo boundary growth).
+
+    Each round, the sample farthest from ``anchor`` in every boundary cell of size ``cell``
+    [m] is perturbed ``children`` times in joint space — each joint, with probability
+    ``move_probability``, by a normal step of ``step`` × its range, and with probability
+    ``snap_probability`` straight to one of its limits; clipped to the limits — and the
+    children's end points join the front.  Small steps of a few joints at a time climb
+    steadily towards the envelope, where the joints sit at limit combinations that
+    independent draws almost never produce (workspace.md §3).
+
+    Args:
+        chain: The chain.
+        x: Joint samples (N, n) [rad].
+        points: Their end points (N, dim) [m].
+        anchor: Distance reference (the shoulder) [m].
+
+    Returns:
+        The children's end points (M, dim) [m] (all reachable: they are FK of joint vectors
+        within the limits).
+    """
+    rng = np.random.default_rng([seed, 0x6772])
+    lo, hi = chain.lower, chain.upper
+    span = hi - lo
+    front = _Front(points, np.asarray(anchor, float), cell, len(lo))
+    front.add(x, points)
+    out = []
+    for _ in range(rounds):
+        parents = front.boundary()
+        s = np.repeat((front.x[parents] - lo) / span, children, axis=0)
+        moved = rng.random(s.shape) < move_probability
+        s += np.where(moved, step * rng.standard_normal(s.shape), 0.0)
+        u = rng.random(s.shape)
+        snap = u < snap_probability
+        s[snap] = (u[snap] >= snap_probability / 2).astype(float)   # lower or upper limit
+        xc = lo + np.clip(s, 0.0, 1.0) * span
+        pc = chain.fk(xc)
+        front.add(xc, pc)
+        out.append(pc)
+    return np.vstack(out) if out else np.zeros((0, points.shape[1]))
 
 
 # --------------------------------------------------------------------------- Jacobian rank
@@ -348,12 +427,16 @@ class SingularBoundary:
         q: Their postures (N, n) [rad].
         deficiency: σ_min/σ_max of H_q* at each (≈ 0).
         directions: Ray directions (3-D ray method) or patch ids.
+        centre: Ray centre [m] (ray method; None for limit patches).
+        distance: Distance of each point from ``centre`` along its ray [m] (ray method).
     """
 
     points: np.ndarray
     q: np.ndarray
     deficiency: np.ndarray
     directions: np.ndarray
+    centre: np.ndarray | None = None
+    distance: np.ndarray | None = None
 
 
 def _ray_solver(chain: Chain) -> Any:
@@ -378,44 +461,117 @@ def _ray_solver(chain: Chain) -> Any:
 
 def ray_boundary(chain: Chain, envelope: ReachEnvelope | None = None, *,
                  directions: int | np.ndarray = 200, seed_points: np.ndarray | None = None,
-                 seed_q: np.ndarray | None = None) -> SingularBoundary:
+                 seed_q: np.ndarray | None = None, starts: int = 4,
+                 neighbours: int = 4) -> SingularBoundary:
     """Jacobian-singularity boundary of a human chain by ray maximisation.
 
     For each direction d, maximise t subject to x(q) = c + t·d (c the shoulder) and the joint
-    limits.  At the optimum the Lagrange condition Φ_qᵀ v = 0 over the joints not at a limit
-    holds with v ≠ 0, which is the rank deficiency of H_q* (workspace.md §3); the returned
-    ``deficiency`` checks it numerically.  Starts come from joint samples whose end point lies
-    closest to the ray, so the solves are independent (deterministic, parallel-safe).
+    limits (IPOPT).  At the optimum the Lagrange condition Φ_qᵀ v = 0 over the joints not at a
+    limit holds with v ≠ 0, which is the rank deficiency of H_q* (workspace.md §3); the
+    returned ``deficiency`` checks it numerically.
+
+    The problem has local maxima (e.g. the trunk rotated one way or the other), so each ray
+    is solved from ``starts`` joint samples — per disjoint share of the samples, the one whose
+    end point lies farthest out near the ray — and then once more from the solutions of its
+    ``neighbours`` nearest rays; the farthest solution that lies on the ray (within 1 µm) is
+    kept.  Everything is deterministic.  End points are computed with the model's tree
+    kinematics.
 
     Args:
         chain: The chain.
         envelope: Unused except for its anchor (default: the shoulder).
         directions: Number of spiral directions, or an (N, 3) array of unit vectors.
         seed_q: Joint samples for the starts (default 20 000 :func:`sample_joints`).
+        starts: Starts per ray from the samples.
+        neighbours: Extra starts per ray from the nearest rays' solutions (0: none).
     """
     dirs = fibonacci_directions(directions) if np.isscalar(directions) else \
         np.asarray(directions, float)
+    if starts < 1 or neighbours < 0:
+        raise InputError(f"starts must be ≥ 1 and neighbours ≥ 0; got {starts} and "
+                         f"{neighbours}.")
     centre = chain.anchor() if envelope is None else np.asarray(envelope.anchor)
     if seed_q is None:
         seed_q = sample_joints(chain, 20_000, seed=12345)
-    seed_points = chain.fk(seed_q) if seed_points is None else seed_points
+    seed_points = chain.fk_tree(seed_q) if seed_points is None else seed_points
     rel = seed_points - centre
     dist = np.linalg.norm(rel, axis=1)
     unit = rel / np.maximum(dist, 1e-12)[:, None]
+    share = np.arange(len(seed_q)) % starts
     solver = _ray_solver(chain)
     lbx = np.r_[chain.lower, 0.0]
     ubx = np.r_[chain.upper, 5.0]
-    points, qs, defs = [], [], []
-    for d in dirs:
-        score = unit @ d
-        k = int(np.argmax(score * np.minimum(dist, 2.0) + 2.0 * score))
-        x0 = np.r_[seed_q[k], max(float(rel[k] @ d), 0.01)]
-        out = solver(x0=x0, p=np.r_[centre, d], lbx=lbx, ubx=ubx, lbg=0, ubg=0)
+    best_t = np.full(len(dirs), -np.inf)
+    best_q = np.zeros((len(dirs), chain.n))
+
+    def solve(i: int, q0: np.ndarray, t0: float) -> None:
+        d = dirs[i]
+        out = solver(x0=np.r_[q0, max(t0, 0.01)], p=np.r_[centre, d], lbx=lbx, ubx=ubx,
+                     lbg=0, ubg=0)
         x = np.clip(out["x"].full().ravel()[:-1], chain.lower, chain.upper)
-        points.append(chain.fk(x[None])[0])
-        qs.append(x)
-        defs.append(rank_deficiency(chain, x))
-    return SingularBoundary(np.array(points), np.array(qs), np.array(defs), dirs)
+        rel_p = chain.fk_tree(x[None])[0] - centre
+        t = float(rel_p @ d)
+        if np.linalg.norm(rel_p - t * d) < 1e-6 and t > best_t[i]:
+            best_t[i], best_q[i] = t, x
+
+    for i, d in enumerate(dirs):
+        score = unit @ d
+        score = score * np.minimum(dist, 2.0) + 2.0 * score
+        for g in range(min(starts, len(seed_q))):
+            k = np.flatnonzero(share == g)[np.argmax(score[share == g])]
+            solve(i, seed_q[k], float(rel[k] @ d))
+    if neighbours and len(dirs) > 1:
+        first_t, first_q = best_t.copy(), best_q.copy()
+        near = np.argsort(-(dirs @ dirs.T), axis=1, kind="stable")[:, 1:neighbours + 1]
+        for i in range(len(dirs)):
+            for j in near[i]:
+                if np.isfinite(first_t[j]):
+                    solve(i, first_q[j], first_t[j])
+    ok = np.isfinite(best_t)
+    qs = best_q[ok]
+    points = chain.fk_tree(qs) if len(qs) else np.zeros((0, 3))
+    defs = np.array([rank_deficiency(chain, x) for x in qs])
+    return SingularBoundary(points, qs, defs, dirs[ok], centre, best_t[ok])
+
+
+def boundary_gaps(envelope: ReachEnvelope, boundary: SingularBoundary, *,
+                  step: float | None = None) -> np.ndarray:
+    """Agreement of the sampled envelope with a ray boundary, ray by ray.
+
+    For each ray of ``boundary`` (centre c, direction d, boundary distance t_J) the ray is
+    marched in steps of ``step`` (default resolution/10); t_S is the distance along the ray
+    of the centre of the farthest occupied voxel it crosses.  (Voxel centres, not the voxel
+    faces: a voxel is occupied when a sample falls within half a cell of its centre, so the
+    centres are unbiased, ±h/2, while the outer faces lie h/2 outside on average.)
+
+    Returns:
+        t_J − t_S per ray [m]: positive where the sampled envelope stays inside the Jacobian
+        boundary, negative where it extends beyond it.
+
+    Raises:
+        InputError: the boundary is not from :func:`ray_boundary`.
+    """
+    if boundary.centre is None or boundary.distance is None:
+        raise InputError("boundary_gaps needs a ray boundary (ray_boundary), not limit "
+                         "patches.")
+    grid = envelope.grid
+    h = step or grid.spacing / 10
+    lo, hi = envelope.bounds
+    corners = np.array(list(itertools.product(*zip(lo, hi))))
+    span = float(np.max(np.linalg.norm(corners - boundary.centre, axis=1)))
+    ts = np.arange(0.0, span + grid.spacing, h)
+    origin = np.asarray(grid.origin)
+    gaps = np.empty(len(boundary.directions))
+    for k, (d, t_j) in enumerate(zip(boundary.directions, boundary.distance)):
+        ijk, inside = grid.index(boundary.centre + ts[:, None] * d)
+        occupied = np.zeros(len(ts), bool)
+        occupied[inside] = envelope.occupancy[tuple(ijk[inside].T)]
+        if not occupied.any():
+            gaps[k] = t_j
+            continue
+        node = origin + grid.spacing * ijk[np.flatnonzero(occupied)[-1]]
+        gaps[k] = t_j - float((node - boundary.centre) @ d)
+    return gaps
 
 
 def limit_patches(chain: ChainLike, *, per_joint: int = 200,
@@ -436,7 +592,7 @@ def limit_patches(chain: ChainLike, *, per_joint: int = 200,
     lo, hi = chain.lower, chain.upper
     pts, qs, ids = [], [], []
     patch = 0
-    for n_free in range(0, chain.dim):
+    for n_free in range(chain.dim):
         for free in itertools.combinations(range(n), n_free):
             held = [i for i in range(n) if i not in free]
             for sides in itertools.product((0, 1), repeat=len(held)):

@@ -20,8 +20,14 @@ from vitruvian.errors import InputError, MissingDependency
 def _progress(enabled: bool, label: str, total: int):
     if not enabled:
         return contextlib.nullcontext(None)
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                               TimeElapsedColumn, TimeRemainingColumn)
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
     return Progress(TextColumn(f"[bold]{label}"), BarColumn(), MofNCompleteColumn(),
                     TimeElapsedColumn(), TimeRemainingColumn(), transient=False)
@@ -37,9 +43,18 @@ def dask_client(scheduler: str, workers: int | None = None) -> Iterator[Any]:
     if workers is not None and workers < 1:
         raise InputError(f"workers must be at least 1; got {workers}.")
     if scheduler in ("local", "threads"):
-        cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1,
-                               processes=scheduler == "local", dashboard_address=":0",
-                               silence_logs=50)
+        import dask
+
+        # Dask starts worker processes with MALLOC_TRIM_THRESHOLD_=65536, which makes glibc
+        # return memory to the system so eagerly that the allocation-heavy posture solves
+        # run ~40 % slower than in this process (measured); keep glibc's default.
+        environ = {k: v for k, v in
+                   dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
+                   if k != "MALLOC_TRIM_THRESHOLD_"}
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+            cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1,
+                                   processes=scheduler == "local", dashboard_address=":0",
+                                   silence_logs=50)
         client = Client(cluster)
         try:
             yield client
@@ -60,7 +75,8 @@ def dask_client(scheduler: str, workers: int | None = None) -> Iterator[Any]:
 def run_tasks(fn: Callable[..., Any], jobs: Sequence[tuple], *, scheduler: str | None = None,
               workers: int | None = None, progress: bool = False,
               on_result: Callable[[int, Any], None], label: str = "working",
-              skip: set[int] | frozenset[int] = frozenset(), client: Any = None) -> None:
+              skip: set[int] | frozenset[int] = frozenset(), client: Any = None,
+              sizes: Sequence[float] | None = None) -> None:
     """Run ``fn(*jobs[i])`` for every i not in ``skip``; ``on_result(i, result)`` is called in
     this process as each finishes.
 
@@ -74,8 +90,13 @@ def run_tasks(fn: Callable[..., Any], jobs: Sequence[tuple], *, scheduler: str |
         label: Progress-bar label.
         skip: Jobs already done (resume).
         client: An existing Dask client (overrides ``scheduler``).
+        sizes: Expected cost of each job: through Dask the largest are submitted first (and
+            with higher priority), which shortens the tail when few workers share uneven
+            jobs. Results do not depend on it.
     """
     todo = [i for i in range(len(jobs)) if i not in skip]
+    if sizes is not None and (client is not None or scheduler not in (None, "sync")):
+        todo.sort(key=lambda i: -sizes[i])          # through Dask: the largest jobs first
     with _progress(progress, label, len(jobs)) as bar:
         task = bar.add_task(label, total=len(jobs), completed=len(jobs) - len(todo)) \
             if bar is not None else None
@@ -90,8 +111,9 @@ def run_tasks(fn: Callable[..., Any], jobs: Sequence[tuple], *, scheduler: str |
         with ctx as cl:
             from dask.distributed import as_completed
 
-            futures = {cl.submit(fn, *jobs[i], pure=False, key=f"{label}-{i}-{id(jobs)}"): i
-                       for i in todo}
+            futures = {cl.submit(fn, *jobs[i], pure=False, key=f"{label}-{i}-{id(jobs)}",
+                                 priority=0 if sizes is None else len(todo) - rank): i
+                       for rank, i in enumerate(todo)}
             for future in as_completed(futures):
                 on_result(futures[future], future.result())
                 if bar is not None:

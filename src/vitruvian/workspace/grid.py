@@ -68,7 +68,7 @@ class Grid:
         return {"origin": list(self.origin), "spacing": self.spacing, "shape": list(self.shape)}
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "Grid":
+    def from_dict(cls, data: dict[str, Any]) -> Grid:
         return cls(tuple(data["origin"]), float(data["spacing"]), tuple(data["shape"]))
 
 

@@ -5,8 +5,9 @@ the user cache directory (``$XDG_CACHE_HOME/vitruvian/workspace`` or
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +29,7 @@ def cache_dir() -> Path:
 def cached_envelope(chain: Chain, *, resolution: float = 0.025, seed: int = 0,
                     refresh: bool = False, **options: Any) -> ReachEnvelope:
     """The sampled envelope of ``chain``, from the cache when present (else computed, stored)."""
-    key = f"v3-{chain.token()}-{resolution:g}-{seed}-" + "-".join(
+    key = f"v5-{chain.token()}-{resolution:g}-{seed}-" + "-".join(
         f"{k}{v}" for k, v in sorted(options.items()) if k not in ("scheduler", "workers",
                                                                    "progress"))
     path = cache_dir() / f"reach-{key}.npz"

@@ -5,19 +5,24 @@ through Dask) under ``<out>/bodies/<n>/``."""
 from __future__ import annotations
 
 import csv
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
 from vitruvian.errors import InputError
 from vitruvian.model import Model
-from vitruvian.workspace.chain import chain_from_spec
 from vitruvian.workspace.grid import Grid, box_grid
 from vitruvian.workspace.library import cached_envelope
-from vitruvian.workspace.zones import (REACHED, ZoneRecipe, _assemble, _run_chunks,
-                                       chunk_orders, recipe)
+from vitruvian.workspace.zones import (
+    REACHED,
+    _assemble,
+    _run_chunks,
+    chunk_orders,
+    recipe,
+)
 
 #: 5th-percentile female to 95th-percentile male.
 DEFAULT_BODIES = ({"sex": "female", "percentile": 5}, {"sex": "female", "percentile": 50},

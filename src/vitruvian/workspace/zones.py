@@ -19,14 +19,15 @@ import hashlib
 import json
 import pickle
 import shutil
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
 from vitruvian.errors import InputError
-from vitruvian.workspace.chain import body_kwargs, chain_from_spec, model_from_kwargs
+from vitruvian.workspace.chain import body_spec, chain_from_spec, model_from_body
 from vitruvian.workspace.grid import Grid, box_grid
 
 MEASURES = ("discomfort", "effort", "joint_displacement")
@@ -39,7 +40,8 @@ class ZoneRecipe:
     """Everything a worker needs to rebuild the posture problem (picklable).
 
     Attributes:
-        body: :func:`~vitruvian.workspace.chain.body_kwargs` of the model.
+        body: :func:`~vitruvian.workspace.chain.body_spec` of the model (its
+            anthropometry, or the whole model file for an edited model).
         point: The landmark swept over the grid.
         free: Free DOF groups.
         initial: Initial posture (n_dof,) [rad or m] (also the base posture).
@@ -49,11 +51,12 @@ class ZoneRecipe:
         obstacles: Obstacles.
         self_collision: Self-collision avoidance.
         posture: Base posture name (for the envelope label).
+        fixed: DOFs held at a value ``((name, value), …)`` [rad or m] (the task's ``fixed``).
         tolerance: Solver optimality and constraint tolerance (constraint in m): 1 µm is
             ample for grading a grid and makes the IPOPT fallbacks ~20 % faster.
     """
 
-    body: tuple[tuple[str, Any], ...]
+    body: tuple
     point: str
     free: tuple[str, ...]
     initial: tuple[float, ...]
@@ -63,6 +66,7 @@ class ZoneRecipe:
     obstacles: tuple = ()
     self_collision: bool = False
     posture: str = "standing"
+    fixed: tuple[tuple[str, float], ...] = ()
     tolerance: float = 1e-6
 
     def token(self) -> str:
@@ -70,11 +74,15 @@ class ZoneRecipe:
 
     @property
     def model(self):
-        return model_from_kwargs(dict(self.body))
+        return model_from_body(self.body)
 
     def chain(self):
-        return chain_from_spec(self.model, list(self.free), point=self.point,
-                               base=np.asarray(self.initial), posture=self.posture)
+        model = self.model
+        base = np.array(self.initial)
+        for name, value in self.fixed:
+            base[model.dof_index(name)] = value
+        return chain_from_spec(model, list(self.free), point=self.point, base=base,
+                               posture=self.posture)
 
     def build(self):
         from vitruvian.posture import Discomfort, PostureProblem, Reach
@@ -84,20 +92,32 @@ class ZoneRecipe:
                               objectives=self.objectives or (Discomfort(),),
                               free=list(self.free), initial=np.asarray(self.initial),
                               obstacles=self.obstacles, self_collision=self.self_collision,
-                              targets=dict(self.targets) or None)
+                              targets=dict(self.targets) or None,
+                              fixed=dict(self.fixed) or None)
 
 
 def recipe(model, chain: str | Sequence[str] = "spine,right_arm", *, posture: str = "standing",
            objectives: Sequence = (), point: str | None = None) -> ZoneRecipe:
     """A :class:`ZoneRecipe` for a model and chain (discomfort-driven by default)."""
     c = chain_from_spec(model, chain, posture=posture, point=point)
-    return ZoneRecipe(tuple(body_kwargs(model).items()), c.point, c.groups,
+    return ZoneRecipe(body_spec(model), c.point, c.groups,
                       tuple(float(v) for v in c.base), tuple(objectives), posture=posture)
 
 
-def recipe_from_task(task) -> ZoneRecipe:
+def recipe_from_task(task, model=None) -> ZoneRecipe:
     """A :class:`ZoneRecipe` from a loaded task file: its first reach task is swept, the other
-    tasks keep their targets."""
+    tasks keep their targets.
+
+    Args:
+        task: A loaded task (:func:`vitruvian.posture.taskfile.load_task`).
+        model: A model replacing the task's ``human`` (e.g. ``--model FILE``); it must have
+            the task model's DOFs. The initial posture is re-read for it (the task's
+            ``initial`` posture file, else the model's neutral posture).
+
+    Raises:
+        InputError: no reach target, a swept point with an offset, or a model whose DOFs
+            differ from the task's.
+    """
     problem = task.problem
     if not problem.reaches:
         raise InputError(f"task {task.path}: zones need a reach target (targets: - point: ...).")
@@ -109,10 +129,24 @@ def recipe_from_task(task) -> ZoneRecipe:
     if first.offset is not None:
         raise InputError(f"task {task.path}: the swept reach point {first.point!r} must be a "
                          f"landmark (no offset).")
-    return ZoneRecipe(tuple(body_kwargs(task.model).items()), first.point, free,
-                      tuple(float(v) for v in problem.q_initial), tuple(problem.objectives),
+    q_initial = problem.q_initial
+    if model is None:
+        model = task.model
+    elif model is not task.model:
+        if tuple(model.dof_names) != tuple(task.model.dof_names):
+            raise InputError(f"model: its {model.n_dof} DOFs differ from the task's "
+                             f"{task.model.n_dof} ({task.path}); give a model file written by "
+                             f"'vitruvian model --json -o FILE'.")
+        from vitruvian.posture.problem import initial_posture
+        from vitruvian.posture.taskfile import resolve_path
+
+        base = task.path.parent if task.path is not None else None
+        q_initial = initial_posture(model, resolve_path(task.spec.initial, base))
+    return ZoneRecipe(body_spec(model), first.point, free,
+                      tuple(float(v) for v in q_initial), tuple(problem.objectives),
                       others, targets, tuple(problem.obstacles), problem.self_collision,
-                      posture="task")
+                      posture="task",
+                      fixed=tuple(sorted((k, float(v)) for k, v in task.spec.fixed.items())))
 
 
 # --------------------------------------------------------------------------- worker side
@@ -344,7 +378,8 @@ def _run_chunks(out: Path, rec: ZoneRecipe, grid: Grid, orders: list[np.ndarray]
     if scheduler not in (None, "sync") or client is not None:
         _warm_codegen(rec)
     run_tasks(_chunk_job, run_jobs, scheduler=scheduler, workers=workers, progress=progress,
-              on_result=write, label=label, skip=done, client=client)
+              on_result=write, label=label, skip=done, client=client,
+              sizes=[len(o) for o in orders])
     chunks = []
     for i, o in enumerate(orders):
         with np.load(chunk_dir / f"chunk_{i:05d}.npz") as d:
