@@ -1,9 +1,10 @@
-"""A small dense SQP for advanced IK: compiled CasADi derivatives + a Goldfarb–Idnani QP.
+"""A small dense SQP for advanced IK: compiled CasADi derivatives + a dual active-set QP.
 
 Each iteration makes one call to a compiled function that returns f, ∇f, g, ∂g/∂x and the
 exact Hessian of the Lagrangian; the Hessian is made positive definite by the smallest
 diagonal shift that lets a Cholesky factorisation succeed; the QP subproblem (equalities,
-inequalities and bounds) is solved by ``quadprog`` (dual active set, dense); an l1 merit
+inequalities and bounds) is solved by DAQP (dual active set, warm-started from the last active
+set; ``quadprog`` when DAQP is missing); an l1 merit
 line search globalises the steps. Warm-started from the previous posture and multipliers it
 typically converges in 2–5 iterations. Anything it cannot solve (an infeasible QP, a target
 out of reach) is reported so that the caller falls back to IPOPT.
@@ -22,6 +23,10 @@ try:
     import quadprog
 except ImportError:  # pragma: no cover - quadprog is a core dependency
     quadprog = None
+try:
+    import daqp
+except ImportError:  # pragma: no cover - daqp is a core dependency
+    daqp = None
 
 
 @dataclass
@@ -74,6 +79,11 @@ class DenseSQP:
         self._C[:, rows + self.n:] = -np.eye(self.n)
         self._rows = rows
         self._rho = 0.0          # the last regularisation that worked (tried first)
+        # DAQP: simple bounds first, then the equalities (flagged), then the inequalities
+        self._ineq = np.flatnonzero(self.lbg != self.ubg)
+        self._sense_eq = np.zeros(self.n + self.eq.size + self._ineq.size, dtype=np.intc)
+        self._sense_eq[self.n:self.n + self.eq.size] = 5       # ACTIVE | IMMUTABLE: equality
+        self._sense = self._sense_eq.copy()
 
     def _convexify(self, H: np.ndarray, J_eq: np.ndarray) -> tuple[np.ndarray | None, float]:
         """A positive-definite matrix with the same QP solution where possible.
@@ -112,8 +122,9 @@ class DenseSQP:
         return H + shift * np.eye(H.shape[0]), 0.0
 
     def reset(self) -> None:
-        """Forget the remembered regularisation."""
+        """Forget the remembered regularisation and active set."""
         self._rho = 0.0
+        self._sense = self._sense_eq.copy()
 
     def _violation(self, g: np.ndarray) -> np.ndarray:
         return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
@@ -125,8 +136,7 @@ class DenseSQP:
         ng = self.lbg.size
         lam = np.zeros(ng) if lam0 is None or len(lam0) != ng else np.array(lam0, dtype=float)
         nu = 1.0
-        eq, lo, up = self.eq, self.lo, self.up
-        meq = eq.size
+        eq = self.eq
         for iteration in range(1, max_iterations + 1):
             f, grad, g, J, H = self._eval(x, p, lam)
             f = float(f[0, 0])
@@ -135,30 +145,16 @@ class DenseSQP:
             G, rho = self._convexify(0.5 * (H + H.T), J[eq])
             if G is None:
                 return SQPOutcome(x, lam, False, iteration, "Hessian regularisation failed")
-            # quadprog: min ½ dᵀG d − aᵀd  s.t.  Cᵀd ≥ b, the first meq rows as equalities
-            C = self._C
-            if lo.size or up.size:
-                C[:, :self._rows] = np.hstack([J[eq].T, J[lo].T, -J[up].T])
+            if daqp is not None:
+                solution = self._qp_daqp(G, grad, J, g, x, lbx, ubx, rho)
+                if solution is None:
+                    return SQPOutcome(x, lam, False, iteration, "QP subproblem infeasible")
+                d, lam_new = solution
             else:
-                C[:, :meq] = J.T
-            b_lo, b_up = self.lbg[lo] - g[lo], g[up] - self.ubg[up]
-            # Far from the targets the linearised constraints may be inconsistent with the
-            # bounds: relax them (Powell) by theta until the QP has a solution.
-            for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):
-                b = np.concatenate([-theta * g[eq], np.where(b_lo > 0, theta * b_lo, b_lo),
-                                    np.where(b_up > 0, theta * b_up, b_up), lbx - x, x - ubx])
-                try:
-                    d, _, _, _, multipliers, _ = quadprog.solve_qp(G, -grad, C, b, meq)
-                    break
-                except ValueError as err:
-                    failure = str(err)
-            else:
-                return SQPOutcome(x, lam, False, iteration, f"QP subproblem: {failure}")
-            lam_new = np.zeros(ng)
-            # the ρ J_eqᵀJ_eq term adds ρ·J_eq d = −ρ·θ·g_eq to the equality multipliers
-            lam_new[eq] = multipliers[:meq] + rho * theta * g[eq]
-            lam_new[lo] += multipliers[meq:meq + lo.size]
-            lam_new[up] -= multipliers[meq + lo.size:meq + lo.size + up.size]
+                solution = self._qp_quadprog(G, grad, J, g, x, lbx, ubx, rho)
+                if isinstance(solution, str):
+                    return SQPOutcome(x, lam, False, iteration, f"QP subproblem: {solution}")
+                d, lam_new = solution
             violation = self._violation(g)
             step = float(np.max(np.abs(d), initial=0.0))
             if step <= step_tolerance and np.max(violation, initial=0.0) <= constraint_tolerance:
@@ -184,3 +180,69 @@ class DenseSQP:
                     constraint_tolerance:
                 return SQPOutcome(x, lam, True, iteration, "converged")
         return SQPOutcome(x, lam, False, max_iterations, "maximum iterations")
+
+    def _qp_daqp(self, G, grad, J, g, x, lbx, ubx, rho):
+        """The QP step by DAQP (dual active set, warm-started from the last active set);
+        returns (d, λ) with the sign convention of the quadprog path, or None."""
+        eq, ineq = self.eq, self._ineq
+        n = self.n
+        for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):
+            lower_g = self.lbg[ineq] - g[ineq]
+            upper_g = self.ubg[ineq] - g[ineq]
+            lower_g = np.where(lower_g > 0, theta * lower_g, lower_g)
+            upper_g = np.where(upper_g < 0, theta * upper_g, upper_g)
+            bu = np.concatenate([ubx - x, -theta * g[eq],
+                                 np.where(np.isfinite(upper_g), upper_g, 1e30)])
+            bl = np.concatenate([lbx - x, -theta * g[eq],
+                                 np.where(np.isfinite(lower_g), lower_g, -1e30)])
+            A = np.ascontiguousarray(np.vstack([J[eq], J[ineq]]))
+            sense = self._sense.copy()
+            d, _, flag, info = daqp.solve(G, grad, A, bu, bl, sense)
+            if flag < 0 and np.any(self._sense != self._sense_eq):   # stale: solve cold
+                sense = self._sense_eq.copy()
+                d, _, flag, info = daqp.solve(G, grad, A, bu, bl, sense)
+            if flag >= 0:
+                break
+        else:
+            return None
+        mult = np.asarray(info["lam"], dtype=float)
+        active = self._sense_eq.copy()
+        free = np.ones(mult.size, dtype=bool)
+        free[n:n + eq.size] = False
+        active[free & (mult > 0)] = 1
+        active[free & (mult < 0)] = 3
+        self._sense = active
+        lam_new = np.zeros(self.lbg.size)
+        lam_new[eq] = -mult[n:n + eq.size] + rho * theta * g[eq]
+        lam_new[ineq] = -mult[n + eq.size:]
+        return np.asarray(d, dtype=float), lam_new
+
+    def _qp_quadprog(self, G, grad, J, g, x, lbx, ubx, rho):
+        eq, lo, up = self.eq, self.lo, self.up
+        meq = eq.size
+        # quadprog: min ½ dᵀG d − aᵀd  s.t.  Cᵀd ≥ b, the first meq rows as equalities
+        C = self._C
+        if lo.size or up.size:
+            C[:, :self._rows] = np.hstack([J[eq].T, J[lo].T, -J[up].T])
+        else:
+            C[:, :meq] = J.T
+        b_lo, b_up = self.lbg[lo] - g[lo], g[up] - self.ubg[up]
+        # Far from the targets the linearised constraints may be inconsistent with the
+        # bounds: relax them (Powell) by theta until the QP has a solution.
+        failure = ""
+        for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):
+            b = np.concatenate([-theta * g[eq], np.where(b_lo > 0, theta * b_lo, b_lo),
+                                np.where(b_up > 0, theta * b_up, b_up), lbx - x, x - ubx])
+            try:
+                d, _, _, _, multipliers, _ = quadprog.solve_qp(G, -grad, C, b, meq)
+                break
+            except ValueError as err:
+                failure = str(err)
+        else:
+            return failure
+        lam_new = np.zeros(self.lbg.size)
+        # the ρ J_eqᵀJ_eq term adds ρ·J_eq d = −ρ·θ·g_eq to the equality multipliers
+        lam_new[eq] = multipliers[:meq] + rho * theta * g[eq]
+        lam_new[lo] += multipliers[meq:meq + lo.size]
+        lam_new[up] -= multipliers[meq + lo.size:meq + lo.size + up.size]
+        return d, lam_new
