@@ -25,7 +25,15 @@ def _version(module_name: str) -> str:
         module = __import__(module_name)
     except ImportError:
         return "not installed"
-    return str(getattr(module, "__version__", "unknown"))
+    version = getattr(module, "__version__", None)
+    if version is None:
+        from importlib import metadata
+
+        try:
+            version = metadata.version(module_name)
+        except metadata.PackageNotFoundError:
+            version = "unknown"
+    return str(version)
 
 
 def machine_report(extra_modules: tuple[str, ...] = ()) -> str:
