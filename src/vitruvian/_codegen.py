@@ -165,14 +165,22 @@ def _compile_library(function: casadi.Function, optimisation: str) -> Path | Non
     if library.exists():
         return library
     directory.mkdir(parents=True, exist_ok=True)
-    c_file = directory / f"{name}_{digest}.c"
+    # Private file names per process and thread: two threads (or processes) may compile the
+    # same function at once; each writes and compiles its own copy and the atomic rename of
+    # whichever finishes first wins (the results are identical).
+    import threading
+
+    unique = f"{os.getpid()}.{threading.get_ident()}"
+    c_file = directory / f"{name}_{digest}.{unique}.c"
     c_file.write_text(source, encoding="utf-8")
-    partial = library.with_suffix(f".{os.getpid()}.tmp")
+    partial = library.with_suffix(f".{unique}.tmp")
     try:
         subprocess.run([cc, "-shared", "-fPIC", optimisation, str(c_file), "-o", str(partial),
                         "-lm"], check=True, capture_output=True, timeout=900)
     except (subprocess.CalledProcessError, subprocess.TimeoutExpired, OSError):
         partial.unlink(missing_ok=True)
+        c_file.unlink(missing_ok=True)
         return None
     os.replace(partial, library)
+    os.replace(c_file, directory / f"{name}_{digest}.c")   # keep the source beside it
     return library
