@@ -20,10 +20,8 @@ try:
     import quadprog
 except ImportError:  # pragma: no cover - quadprog is a core dependency of the posture solver
     quadprog = None
-try:
-    import daqp
-except ImportError:  # pragma: no cover - daqp is a core dependency
-    daqp = None
+
+from vitruvian._qp import WarmStartedQP
 
 
 @dataclass
@@ -63,33 +61,6 @@ def _qp_quadprog(G, grad, J, lower, upper, dlo, dup):
     return d, lam
 
 
-class _DaqpQP:
-    """Dual active-set QPs (DAQP, Arnström et al. 2022) warm-started from the previous
-    iteration's active set: along an SQP the active set changes little, so most QPs take a
-    handful of active-set steps instead of hundreds."""
-
-    def __init__(self, n: int, m: int) -> None:
-        self.n, self.m = n, m
-        self.sense = np.zeros(n + m, dtype=np.intc)
-
-    def solve(self, G, grad, J, lower, upper, dlo, dup):
-        bu = np.concatenate([dup, np.where(np.isfinite(upper), upper, 1e30)])
-        bl = np.concatenate([dlo, np.where(np.isfinite(lower), lower, -1e30)])
-        sense = self.sense.copy()
-        d, _, flag, info = daqp.solve(G, grad, np.ascontiguousarray(J), bu, bl, sense)
-        if flag < 0 and np.any(sense):               # a stale active set: solve cold
-            sense = np.zeros_like(self.sense)
-            d, _, flag, info = daqp.solve(G, grad, np.ascontiguousarray(J), bu, bl, sense)
-        if flag < 0:
-            return None
-        multipliers = np.asarray(info["lam"], dtype=float)
-        active = np.zeros_like(self.sense)
-        active[multipliers > 0] = 1                   # upper side active
-        active[multipliers < 0] = 3                   # lower side active (ACTIVE | LOWER)
-        self.sense = active
-        return np.asarray(d, dtype=float), multipliers[self.n:]
-
-
 def _second_order_correction(problem, x, d, g, J, g_trial, lam, p, lbg, ubg, lbx, ubx):
     """Bring the active and the newly violated constraints back to what the QP predicted
     (least-norm correction with the same Jacobian): the path tube is thin and curved in
@@ -121,13 +92,13 @@ def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iteration
     so 0.02 is 2 % of it), full steps are being accepted with little damping, and the
     objective changes by less than ``tolerance`` (relative) per iteration.
     """
-    if quadprog is None and daqp is None:  # pragma: no cover
+    if quadprog is None and not WarmStartedQP.available:  # pragma: no cover
         raise RuntimeError("neither daqp nor quadprog is installed")
     lbg, ubg, lbx, ubx = problem._lbg, problem._ubg, problem._lbx, problem._ubx
     x = np.clip(np.asarray(x0, dtype=float), lbx, ubx)
     n = x.size
     lam = np.zeros(lbg.size)
-    qp = _DaqpQP(n, lbg.size) if daqp is not None else None
+    qp = WarmStartedQP(n, np.zeros(lbg.size, bool)) if WarmStartedQP.available else None
     nu = 1.0
     damping = 1e-3
     accepted_full = 0

@@ -23,10 +23,8 @@ try:
     import quadprog
 except ImportError:  # pragma: no cover - quadprog is a core dependency
     quadprog = None
-try:
-    import daqp
-except ImportError:  # pragma: no cover - daqp is a core dependency
-    daqp = None
+
+from vitruvian._qp import WarmStartedQP
 
 
 @dataclass
@@ -79,11 +77,10 @@ class DenseSQP:
         self._C[:, rows + self.n:] = -np.eye(self.n)
         self._rows = rows
         self._rho = 0.0          # the last regularisation that worked (tried first)
-        # DAQP: simple bounds first, then the equalities (flagged), then the inequalities
+        # Warm-started QPs: the equality rows first, then the inequalities
         self._ineq = np.flatnonzero(self.lbg != self.ubg)
-        self._sense_eq = np.zeros(self.n + self.eq.size + self._ineq.size, dtype=np.intc)
-        self._sense_eq[self.n:self.n + self.eq.size] = 5       # ACTIVE | IMMUTABLE: equality
-        self._sense = self._sense_eq.copy()
+        self._qp = WarmStartedQP(self.n, np.arange(self.eq.size + self._ineq.size)
+                                 < self.eq.size) if WarmStartedQP.available else None
 
     def _convexify(self, H: np.ndarray, J_eq: np.ndarray) -> tuple[np.ndarray | None, float]:
         """A positive-definite matrix with the same QP solution where possible.
@@ -124,7 +121,8 @@ class DenseSQP:
     def reset(self) -> None:
         """Forget the remembered regularisation and active set."""
         self._rho = 0.0
-        self._sense = self._sense_eq.copy()
+        if self._qp is not None:
+            self._qp.reset()
 
     def _violation(self, g: np.ndarray) -> np.ndarray:
         return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
@@ -145,7 +143,7 @@ class DenseSQP:
             G, rho = self._convexify(0.5 * (H + H.T), J[eq])
             if G is None:
                 return SQPOutcome(x, lam, False, iteration, "Hessian regularisation failed")
-            if daqp is not None:
+            if self._qp is not None:
                 solution = self._qp_daqp(G, grad, J, g, x, lbx, ubx, rho)
                 if solution is None:
                     return SQPOutcome(x, lam, False, iteration, "QP subproblem infeasible")
@@ -182,40 +180,28 @@ class DenseSQP:
         return SQPOutcome(x, lam, False, max_iterations, "maximum iterations")
 
     def _qp_daqp(self, G, grad, J, g, x, lbx, ubx, rho):
-        """The QP step by DAQP (dual active set, warm-started from the last active set);
-        returns (d, λ) with the sign convention of the quadprog path, or None."""
+        """The QP step by the warm-started dual active-set solver; returns (d, λ) with the
+        sign convention of the quadprog path, or None."""
         eq, ineq = self.eq, self._ineq
-        n = self.n
-        for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):
+        A = np.vstack([J[eq], J[ineq]])
+        for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):   # Powell relaxation, as quadprog's
             lower_g = self.lbg[ineq] - g[ineq]
             upper_g = self.ubg[ineq] - g[ineq]
             lower_g = np.where(lower_g > 0, theta * lower_g, lower_g)
             upper_g = np.where(upper_g < 0, theta * upper_g, upper_g)
-            bu = np.concatenate([ubx - x, -theta * g[eq],
-                                 np.where(np.isfinite(upper_g), upper_g, 1e30)])
-            bl = np.concatenate([lbx - x, -theta * g[eq],
-                                 np.where(np.isfinite(lower_g), lower_g, -1e30)])
-            A = np.ascontiguousarray(np.vstack([J[eq], J[ineq]]))
-            sense = self._sense.copy()
-            d, _, flag, info = daqp.solve(G, grad, A, bu, bl, sense)
-            if flag < 0 and np.any(self._sense != self._sense_eq):   # stale: solve cold
-                sense = self._sense_eq.copy()
-                d, _, flag, info = daqp.solve(G, grad, A, bu, bl, sense)
-            if flag >= 0:
+            solution = self._qp.solve(G, grad, A, np.concatenate([-theta * g[eq], lower_g]),
+                                      np.concatenate([-theta * g[eq], upper_g]),
+                                      lbx - x, ubx - x)
+            if solution is not None:
                 break
         else:
             return None
-        mult = np.asarray(info["lam"], dtype=float)
-        active = self._sense_eq.copy()
-        free = np.ones(mult.size, dtype=bool)
-        free[n:n + eq.size] = False
-        active[free & (mult > 0)] = 1
-        active[free & (mult < 0)] = 3
-        self._sense = active
+        d, mult = solution
         lam_new = np.zeros(self.lbg.size)
-        lam_new[eq] = -mult[n:n + eq.size] + rho * theta * g[eq]
-        lam_new[ineq] = -mult[n + eq.size:]
-        return np.asarray(d, dtype=float), lam_new
+        # the ρ J_eqᵀJ_eq term adds ρ·J_eq d = −ρ·θ·g_eq to the equality multipliers
+        lam_new[eq] = -mult[:eq.size] + rho * theta * g[eq]
+        lam_new[ineq] = -mult[eq.size:]
+        return d, lam_new
 
     def _qp_quadprog(self, G, grad, J, g, x, lbx, ubx, rho):
         eq, lo, up = self.eq, self.lo, self.up
