@@ -37,38 +37,6 @@ def _time(problem, targets_list, repeats=1):
     return np.array(times), statuses, iterations
 
 
-def ipopt_peer(problem, targets):
-    """The same NLP (same per-step functions, bounds and scaling) solved by IPOPT with exact
-    derivatives, tol 1e-8, from the same initial guess: the peer and the optimum reference.
-    Returns (wall time [s], iterations, objective)."""
-    import casadi as ca
-
-    paths = problem.paths(targets)
-    x0 = problem.initial_guess(paths)
-    p = problem._parameters(paths, 1.0)
-    f0, _, _ = problem.evaluate(x0, p)
-    nf, R, ts = problem.n_free, problem.n_rows, problem.time_steps
-    x = ca.SX.sym("x", problem.n_variables)
-    X = ca.reshape(x, R, nf)
-    q0 = problem.q_initial[problem.free_indices]
-    Z = [ca.mtimes(ca.DM(NS), X) + ca.DM(np.outer(N0, q0))
-         for NS, N0 in zip(problem._NS, problem._N0)]
-    P, look = problem._paths_matrix(p), p[-3:]
-    f, g = 0, []
-    for j in range(ts):
-        z = ca.vertcat(Z[0][j, :].T, Z[1][j, :].T, Z[2][j, :].T)
-        terms, ga, gl = problem._step_value(z, P[j], look, problem.q_initial)
-        f += ca.dot(ca.DM(problem._step_weights[:, j]), terms) / f0
-        g += [ga] + ([gl] if j > 0 else [])
-    solver = ca.nlpsol("ipopt_peer", "ipopt", {"x": x, "f": f, "g": ca.vertcat(*g)},
-                       {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-8})
-    started = time.perf_counter()
-    out = solver(x0=x0, lbx=problem._lbx, ubx=problem._ubx, lbg=problem._lbg,
-                 ubg=problem._ubg)
-    return (time.perf_counter() - started, solver.stats()["iter_count"],
-            float(out["f"]) * f0)
-
-
 def main() -> None:
     quick = "--quick" in sys.argv
     rng = np.random.default_rng(2006)
@@ -87,7 +55,9 @@ def main() -> None:
                  f"{np.percentile(t, 90) * 1e3:.0f} ms", f"{np.median(it):.0f}",
                  f"{st.count('converged') + st.count('acceptable')}/{len(st)}",
                  f"{build:.1f} s", "≤ 20 ms"])
-    peer = [ipopt_peer(kinematic, tg) for tg in targets[:2 if quick else 4]]
+    # peer: the same NLP solved by IPOPT (exact derivatives, tol 1e-8)
+    peer = [(r["wall_time"], r["iterations"], r["objective"])
+            for r in (kinematic.ipopt_reference(tg) for tg in targets[:2 if quick else 4])]
     ours = [kinematic.solve(targets=tg, allow_failure=True).objective
             for tg in targets[:len(peer)]]
     gap = np.median([o / pr[2] - 1.0 for o, pr in zip(ours, peer)])

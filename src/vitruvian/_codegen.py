@@ -117,15 +117,20 @@ class NativeFunction:
                                                                      self._out_shapes)]
 
 
-def native_function(function: casadi.Function, *, optimisation: str = "-O2",
-                    enabled: bool = True) -> NativeFunction:
-    """A :class:`NativeFunction` for ``function`` (outputs are densified first)."""
+def _densified(function: casadi.Function) -> casadi.Function:
+    """``function`` with dense outputs (the C code then fills plain column-major arrays)."""
     names_in = [function.name_in(i) for i in range(function.n_in())]
     sym_in = [casadi.SX.sym(n, function.sparsity_in(i)) for i, n in enumerate(names_in)]
     outputs = function(*sym_in)
     outputs = outputs if isinstance(outputs, (list, tuple)) else [outputs]
-    dense = casadi.Function(function.name(), sym_in, [casadi.densify(o) for o in outputs],
-                            names_in, [function.name_out(i) for i in range(function.n_out())])
+    return casadi.Function(function.name(), sym_in, [casadi.densify(o) for o in outputs],
+                           names_in, [function.name_out(i) for i in range(function.n_out())])
+
+
+def native_function(function: casadi.Function, *, optimisation: str = "-O2",
+                    enabled: bool = True) -> NativeFunction:
+    """A :class:`NativeFunction` for ``function`` (outputs are densified first)."""
+    dense = _densified(function)
     library = _compile_library(dense, optimisation) if enabled else None
     return NativeFunction(dense, library)
 
@@ -138,12 +143,7 @@ def mapped_native_function(function: casadi.Function, n: int, *, optimisation: s
     the generated C code loops over the points and calls the point function once per point,
     so the library is barely larger than the point function's.
     """
-    names_in = [function.name_in(i) for i in range(function.n_in())]
-    sym_in = [casadi.SX.sym(name, function.sparsity_in(i)) for i, name in enumerate(names_in)]
-    outputs = function(*sym_in)
-    outputs = outputs if isinstance(outputs, (list, tuple)) else [outputs]
-    dense = casadi.Function(function.name(), sym_in, [casadi.densify(o) for o in outputs],
-                            names_in, [function.name_out(i) for i in range(function.n_out())])
+    dense = _densified(function)
     mapped = dense.map(f"{function.name()}_x{n}", "serial", n, [], [])
     library = _compile_library(mapped, optimisation) if enabled else None
     return NativeFunction(mapped, library)

@@ -1,4 +1,5 @@
-"""The motion SQP against an independent solver, and the compiled code's reuse."""
+"""The motion SQP against an independent solver (IPOPT on the same NLP), and the compiled
+code's reuse."""
 
 from __future__ import annotations
 
@@ -14,33 +15,6 @@ from vitruvian.posture import Discomfort, JointDisplacement, Reach
 TARGET = (0.45, -0.25, 1.20)
 
 
-def _ipopt_optimum(problem: MotionProblem, targets) -> float:
-    """The same NLP solved by IPOPT (exact derivatives through CasADi, tol 1e-8)."""
-    paths = problem.paths(targets)
-    x0 = problem.initial_guess(paths)
-    p = problem._parameters(paths, 1.0)
-    f0, _, _ = problem.evaluate(x0, p)
-    nf, rows, ts = problem.n_free, problem.n_rows, problem.time_steps
-    x = casadi.SX.sym("x", problem.n_variables)
-    X = casadi.reshape(x, rows, nf)
-    q0 = problem.q_initial[problem.free_indices]
-    Z = [casadi.mtimes(casadi.DM(NS), X) + casadi.DM(np.outer(N0, q0))
-         for NS, N0 in zip(problem._NS, problem._N0)]
-    P, look = problem._paths_matrix(p), p[-3:]
-    f, g = 0, []
-    for j in range(ts):
-        z = casadi.vertcat(Z[0][j, :].T, Z[1][j, :].T, Z[2][j, :].T)
-        terms, ga, gl = problem._step_value(z, P[j], look, problem.q_initial)
-        f += casadi.dot(casadi.DM(problem._step_weights[:, j]), terms) / f0
-        g += [ga] + ([gl] if j > 0 else [])
-    solver = casadi.nlpsol("reference", "ipopt", {"x": x, "f": f, "g": casadi.vertcat(*g)},
-                           {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-8})
-    out = solver(x0=x0, lbx=problem._lbx, ubx=problem._ubx, lbg=problem._lbg,
-                 ubg=problem._ubg)
-    assert solver.stats()["success"]
-    return float(out["f"]) * f0
-
-
 @pytest.mark.parametrize("objective", [Discomfort(), JointDisplacement()],
                          ids=["discomfort", "joint_displacement"])
 def test_sqp_objective_matches_ipopt(full_body, objective):
@@ -50,7 +24,9 @@ def test_sqp_objective_matches_ipopt(full_body, objective):
                             free=["spine", "right_arm"], time_steps=15)
     targets = {"right_index_tip": TARGET}
     ours = problem.solve(targets=targets)
-    reference = _ipopt_optimum(problem, targets)
+    ipopt = problem.ipopt_reference(targets)
+    assert ipopt["success"]
+    reference = ipopt["objective"]
     assert ours.status.ok
     assert ours.objective <= reference * 1.01 + 1e-9, (ours.objective, reference)
 

@@ -179,7 +179,10 @@ class MinimumJerkPath:
         scale = duration ** derivative
         if self._coefficients is not None:
             tau = np.clip(t, 0.0, 1.0) - t0
-            powers = np.stack([_power_row(float(h), derivative) for h in tau])   # (n, 6)
+            m = np.arange(derivative, 6)
+            powers = np.zeros((len(t), 6))                       # rows of _power_row(τ, d)
+            powers[:, derivative:] = (_FACTORIAL[m] / _FACTORIAL[m - derivative]) * \
+                tau[:, None] ** (m - derivative)
             return np.einsum("nm,nmc->nc", powers, self._coefficients[leg]) / scale
         span = t1 - t0
         tau = np.clip((t - t0) / span, 0.0, 1.0)

@@ -455,6 +455,12 @@ class MotionProblem:
                         for k, v in zip(kinds_late, ub_late)]
                 kinds += [(k, j) for k in kinds_late]
         self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+        # Which of the per-step stacked [g_all; g_late] rows the NLP keeps (the late
+        # constraints do not apply at the start step), and the step of each kept row.
+        m = len(kinds_all) + len(kinds_late)
+        self._rows_kept = np.array([j * m + k for j in range(ts) for k in range(m)
+                                    if j > 0 or k < len(kinds_all)], dtype=int)
+        self._row_steps = self._rows_kept // max(m, 1)
         self._kinds = kinds
         self._lbx = np.repeat(model.lower[self.free_indices], self.n_rows)  # DOF-major blocks
         self._ubx = np.repeat(model.upper[self.free_indices], self.n_rows)
@@ -500,23 +506,11 @@ class MotionProblem:
         return (Z.T, paths.T, np.broadcast_to(look[:, None], (3, ts)),
                 np.broadcast_to(self.q_initial[:, None], (self.model.n_dof, ts)))
 
-    def _constraint_rows(self) -> np.ndarray:
-        """Indices into the per-step stacked [g_all; g_late] rows that the NLP keeps (the
-        late constraints do not apply at the start step)."""
-        if getattr(self, "_rows_kept", None) is None:
-            n_a, n_l = len(self._step_layout[0]), len(self._step_layout[3])
-            m = n_a + n_l
-            keep = [j * m + k for j in range(self.time_steps) for k in range(m)
-                    if j > 0 or k < n_a]
-            self._rows_kept = np.array(keep, dtype=int)
-            self._row_steps = self._rows_kept // max(m, 1)
-        return self._rows_kept
-
     def evaluate(self, x: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """Scaled objective, constraint vector and the unscaled weighted terms at ``x``."""
         terms, ga, gl = self._value_native(*self._mapped_inputs(x, p))
         total = np.sum(self._step_weights * terms, axis=1)
-        g = np.vstack([ga, gl]).ravel(order="F")[self._constraint_rows()]
+        g = np.vstack([ga, gl]).ravel(order="F")[self._rows_kept]
         return p[-4] * float(total.sum()), g, total
 
     def derivatives(self, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple:
@@ -524,7 +518,7 @@ class MotionProblem:
         Lagrangian f + λᵀg at ``x``."""
         nf, R, ts = self.n_free, self.n_rows, self.time_steps
         n_a, n_l = len(self._step_layout[0]), len(self._step_layout[3])
-        rows = self._constraint_rows()
+        rows = self._rows_kept
         scale = p[-4]
         W = scale * self._step_weights                               # (n_obj, ts)
         lam_steps = np.zeros((n_a + n_l) * ts)
@@ -674,6 +668,43 @@ class MotionProblem:
         if not result.status.ok and not allow_failure:
             raise NotConverged(self.failure_text(result), result)
         return result
+
+    def ipopt_reference(self, targets: Mapping[str, Any] | None = None, *,
+                        tolerance: float = 1e-8) -> dict[str, Any]:
+        """The same NLP (per-step functions, bounds, scaling, initial guess) solved by IPOPT
+        with exact derivatives: the reference optimum that the SQP is checked and benchmarked
+        against (slow: seconds for the 43-step reach).
+
+        Returns:
+            ``{"objective", "iterations", "wall_time" [s], "success"}``; the objective is
+            unscaled, as :attr:`MotionResult.objective`.
+        """
+        paths = self.paths(targets)
+        x0 = self.initial_guess(paths)
+        p = self._parameters(paths, 1.0)
+        f0, _, _ = self.evaluate(x0, p)
+        nf, rows, ts = self.n_free, self.n_rows, self.time_steps
+        x = casadi.SX.sym("x", self.n_variables)
+        X = casadi.reshape(x, rows, nf)
+        q0 = self.q_initial[self.free_indices]
+        Z = [casadi.mtimes(casadi.DM(NS), X) + casadi.DM(np.outer(N0, q0))
+             for NS, N0 in zip(self._NS, self._N0)]
+        P, look = self._paths_matrix(p), p[-3:]
+        f, g = 0, []
+        for j in range(ts):
+            z = casadi.vertcat(Z[0][j, :].T, Z[1][j, :].T, Z[2][j, :].T)
+            terms, ga, gl = self._step_value(z, P[j], look, self.q_initial)
+            f += casadi.dot(casadi.DM(self._step_weights[:, j]), terms) / f0
+            g += [ga] + ([gl] if j > 0 else [])
+        solver = casadi.nlpsol("vt_motion_reference", "ipopt",
+                               {"x": x, "f": f, "g": casadi.vertcat(*g)},
+                               {"ipopt.print_level": 0, "print_time": 0,
+                                "ipopt.tol": float(tolerance)})
+        started = time.perf_counter()
+        out = solver(x0=x0, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+        stats = solver.stats()
+        return {"objective": float(out["f"]) * f0, "iterations": int(stats["iter_count"]),
+                "wall_time": time.perf_counter() - started, "success": bool(stats["success"])}
 
     def failure_text(self, result: MotionResult) -> str:
         """A one-line explanation naming the time steps that cannot be met."""

@@ -20,8 +20,9 @@ class MotionOptions:
     Attributes:
         max_iterations: SQP iteration limit (a solve that meets every constraint at the
             limit is reported ACCEPTABLE).
-        tolerance: Stop when a step changes the objective (scaled to 1 at the initial guess)
-            by less than this fraction, with every constraint met.
+        tolerance: Stop when every constraint is met and the QP model predicts less than
+            this relative decrease of the objective (a KKT test; see
+            :mod:`vitruvian.motion.sqp`).
     """
 
     max_iterations: int = 100

@@ -172,26 +172,11 @@ def _problem(rec: ZoneRecipe):
     return _PROBLEMS[key]
 
 
-def _reset(problem) -> None:
-    """Forget solver history so a chunk's results depend on its points only.
-
-    PostureProblem keeps the last solution and multipliers (warm start) and the fast SQP the
-    last regularisation that worked; both are reset here (PostureProblem has no public reset
-    yet — see the workspace report)."""
-    if hasattr(problem, "reset"):
-        problem.reset()
-        return
-    problem._warm = None
-    for solver in getattr(problem, "_solvers", {}).values():
-        if hasattr(solver, "_rho"):
-            solver._rho = 0.0
-
-
 def solve_points(rec: ZoneRecipe, points: np.ndarray) -> dict[str, np.ndarray]:
     """Predict the posture at each point in the given order (warm starts from the previous
     point; the first from the initial posture).  Returns status codes and the measures."""
     problem = _problem(rec)
-    _reset(problem)
+    problem.reset()          # a chunk's results depend on its points only
     key = problem.reaches[0].key
     from vitruvian.posture.result import SolverOptions
 
