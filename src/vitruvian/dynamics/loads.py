@@ -8,23 +8,12 @@ Each load is a small frozen dataclass. Points are landmark names, or segment nam
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from vitruvian.errors import ProblemError, UnknownNameError
 from vitruvian.model import Model
-
-
-def _vec(value: Any, what: str) -> tuple[float, float, float]:
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise ProblemError(f"{what} must be 3 numbers; got {value!r}.") from err
-    if array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise ProblemError(f"{what} has shape {array.shape}; expected a 3-vector, "
-                           f"e.g. (0.0, 0.0, -50.0).")
-    return tuple(float(v) for v in array)
+from vitruvian.posture.tasks import _vector3
 
 
 @dataclass(frozen=True)
@@ -47,7 +36,7 @@ class PointMass:
             raise ProblemError(f"load mass at {self.point!r} must be a positive number [kg]; "
                                f"got {self.mass!r}.")
         if self.offset is not None:
-            object.__setattr__(self, "offset", _vec(self.offset, f"offset of {self.point!r}"))
+            object.__setattr__(self, "offset", _vector3(self.offset, f"offset of {self.point!r}"))
 
 
 @dataclass(frozen=True)
@@ -59,9 +48,9 @@ class Force:
     offset: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "force", _vec(self.force, f"force at {self.point!r} [N]"))
+        object.__setattr__(self, "force", _vector3(self.force, f"force at {self.point!r}", unit="N"))
         if self.offset is not None:
-            object.__setattr__(self, "offset", _vec(self.offset, f"offset of {self.point!r}"))
+            object.__setattr__(self, "offset", _vector3(self.offset, f"offset of {self.point!r}"))
 
 
 @dataclass(frozen=True)
@@ -72,8 +61,8 @@ class Moment:
     moment: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "moment", _vec(self.moment, f"moment on {self.segment!r} "
-                                                             f"[N·m]"))
+        object.__setattr__(self, "moment", _vector3(self.moment, f"moment on {self.segment!r}",
+                                                          unit="N·m"))
 
 
 Load = PointMass | Force | Moment
