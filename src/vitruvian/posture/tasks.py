@@ -17,32 +17,8 @@ import numpy as np
 from vitruvian.environment import shapes
 from vitruvian.environment.mesh import MeshObstacle, mesh_from_dict
 from vitruvian.errors import ProblemError
-
-#: The largest coordinate magnitude accepted for a position [m]: a workplace, not a city
-#: (larger numbers are nearly always millimetres or a typing error).
-MAX_COORDINATE_M = 100.0
-#: The largest force [N] or moment [N·m] component accepted for a load.
-MAX_LOAD_COMPONENT = {"N": 1e5, "N·m": 1e4}
-
-
-def _vector3(value: Any, what: str, *, unit: str = "m", nonzero: bool = False) -> tuple:
-    """A validated 3-vector: finite, of shape (3,), within a physical range for its unit
-    (positions within ±100 m, forces ±1e5 N, moments ±1e4 N·m); ProblemError otherwise."""
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise ProblemError(f"{what} must be 3 numbers [{unit}]; got {value!r}.") from err
-    if array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise ProblemError(f"{what} has shape {array.shape}; expected a 3-vector in {unit}, "
-                           f"e.g. (0.55, -0.20, 1.10).")
-    limit = MAX_COORDINATE_M if unit == "m" else MAX_LOAD_COMPONENT.get(unit)
-    if limit is not None and np.max(np.abs(array)) > limit:
-        hint = " Were millimetres given instead of metres?" if unit == "m" else ""
-        raise ProblemError(f"{what} = {tuple(float(v) for v in array)} {unit} is out of range; "
-                           f"each component must lie within ±{limit:g} {unit}.{hint}")
-    if nonzero and np.linalg.norm(array) < 1e-12:
-        raise ProblemError(f"{what} must not be the zero vector.")
-    return tuple(float(v) for v in array)
+from vitruvian.geometry import as_vector3 as _vector3
+from vitruvian.geometry import perpendicular_basis
 
 
 @dataclass(frozen=True)
@@ -107,16 +83,6 @@ def _task_key(task: Reach | Orientation) -> str:
     """The key of a Reach or Orientation task (``__post_init__`` fills in the default)."""
     assert task.key is not None
     return task.key
-
-
-def perpendicular_basis(direction: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors perpendicular to ``direction`` and to each other."""
-    d = np.asarray(direction, dtype=float)
-    d = d / np.linalg.norm(d)
-    helper = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
-    p1 = np.cross(d, helper)
-    p1 /= np.linalg.norm(p1)
-    return p1, np.cross(d, p1)
 
 
 # ---------------------------------------------------------------------------- obstacles
