@@ -13,8 +13,9 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-from vitruvian import anthropometry, errors, io, kinematics, measures, model, posture
+from vitruvian import anthropometry, errors, geometry, io, kinematics, measures, model, posture
 from vitruvian.model import Model, State
+from vitruvian.status import Status
 
 # Subpackages loaded on first use (``vt.muscles``, ``vt.skin`` ...): some of them need optional
 # dependencies, and ``import vitruvian`` stays light.
@@ -31,12 +32,14 @@ def __getattr__(name: str) -> Any:
 __all__ = [
     "Model",
     "State",
+    "Status",
     "__version__",
     "anthropometry",
     "dynamics",
     "environment",
     "ergonomics",
     "errors",
+    "geometry",
     "io",
     "kinematics",
     "measures",

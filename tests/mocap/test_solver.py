@@ -10,7 +10,8 @@ import pytest
 from scipy.optimize import least_squares
 
 from vitruvian.errors import ProblemError
-from vitruvian.mocap.solver import FrameStatus, MarkerIK
+from vitruvian.mocap.solver import MarkerIK
+from vitruvian.status import Status
 
 # A 6-coordinate chain: a free-floating base rotated about z, then y, with a translation in x,
 # and three hinges (x, z, y) along links of 0.3, 0.25 and 0.2 m; two or three markers per link.
@@ -182,7 +183,7 @@ def test_trial_is_warm_started_and_survives_an_empty_frame(chain, rng):
     trial = chain.solve_trial(measured, weights, np.zeros(6),
                               progress=lambda i, n: calls.append((i, n)))
     assert calls[-1] == (n_frames - 1, n_frames) and len(calls) == n_frames
-    assert trial.status[17] is FrameStatus.NO_MARKERS and np.isnan(trial.rms[17])
+    assert trial.status[17] is Status.NO_MARKERS and np.isnan(trial.rms[17])
     ok = np.delete(np.arange(n_frames), 17)
     assert trial.converged[ok].all()
     assert np.max(np.abs(trial.q[ok] - Q[ok])) < 0.02

@@ -13,11 +13,10 @@ from vitruvian.mocap.ik import MarkerIKResult, marker_ik
 from vitruvian.mocap.markerset import MarkerSet, read_marker_set, shipped_marker_sets
 from vitruvian.mocap.osim_ik import OsimIKResult, read_ik_setup, run_ik_setup
 from vitruvian.mocap.scaling import ScaledSubject, load_subject, save_subject, scale_to_static
-from vitruvian.mocap.solver import FrameSolution, FrameStatus, MarkerIK, TrialSolution
+from vitruvian.mocap.solver import FrameSolution, MarkerIK, TrialSolution
 
 __all__ = [
            "FrameSolution",
-           "FrameStatus",
            "MarkerIK",
            "MarkerIKResult",
            "MarkerSet",

@@ -42,8 +42,9 @@ from vitruvian.errors import InputError, ModelError, UnknownNameError
 from vitruvian.io.atomic import check_writable
 from vitruvian.io.markers import read_markers
 from vitruvian.io.storage import IK_DESCRIPTION, StorageTable, read_storage, write_storage
-from vitruvian.mocap.solver import FrameStatus, MarkerIK, TrialSolution
+from vitruvian.mocap.solver import MarkerIK, TrialSolution
 from vitruvian.muscles.osim import OsimSkeleton, read_osim
+from vitruvian.status import Status
 
 _TOOL_TAGS = ("InverseKinematicsTool", "InverseKinemtaticsTool")   # the second: an old typo
 _UNSET = ("", "Unassigned")
@@ -518,7 +519,7 @@ def run_ik_setup(setup_path: str | Path, *, model: str | Path | None = None,
     solution = ik.solver.solve_trial(measured, np.asarray(weights), ik.q0,
                                      coordinate_values=values, coordinate_weights=cweights,
                                      normalise_weights=True, tolerance=tol, progress=progress)
-    bad = [i for i, s in enumerate(solution.status) if s is not FrameStatus.CONVERGED]
+    bad = [i for i, s in enumerate(solution.status) if s is not Status.CONVERGED]
     if bad:
         notes.append(f"{len(bad)} of {n_frames} frames did not converge (first at t = "
                      f"{trial.time[bad[0]]:.4f} s: {solution.status[bad[0]].value})")

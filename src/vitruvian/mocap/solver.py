@@ -40,7 +40,6 @@ References:
 
 from __future__ import annotations
 
-import enum
 import math
 import time
 from collections.abc import Callable
@@ -53,14 +52,7 @@ from scipy.linalg.lapack import dposv as _dposv
 
 from vitruvian._codegen import native_function
 from vitruvian.errors import ProblemError
-
-
-class FrameStatus(enum.Enum):
-    """How a frame's solve ended."""
-
-    CONVERGED = "converged"            # step or projected gradient below the tolerance
-    MAX_ITERATIONS = "max_iterations"  # stopped at max_iterations (the iterate is kept)
-    NO_MARKERS = "no_markers"          # no marker observed: q is the warm start, untouched
+from vitruvian.status import Status
 
 
 @dataclass(frozen=True)
@@ -84,11 +76,11 @@ class FrameSolution:
     max: float
     objective: float
     iterations: int
-    status: FrameStatus
+    status: Status
 
     @property
     def converged(self) -> bool:
-        return self.status is FrameStatus.CONVERGED
+        return self.status is Status.CONVERGED
 
 
 @dataclass(frozen=True)
@@ -112,13 +104,13 @@ class TrialSolution:
     max: np.ndarray
     objective: np.ndarray
     iterations: np.ndarray
-    status: tuple[FrameStatus, ...]
+    status: tuple[Status, ...]
     wall_time: np.ndarray
 
     @property
     def converged(self) -> np.ndarray:
         """(n_frames,) bool: frames that converged (frames without markers count as not)."""
-        return np.array([s is FrameStatus.CONVERGED for s in self.status], dtype=bool)
+        return np.array([s is Status.CONVERGED for s in self.status], dtype=bool)
 
 
 class MarkerIK:
@@ -320,7 +312,7 @@ class MarkerIK:
         if not np.any(data[1] > 0) and not np.any(data[3] > 0):
             p = self._eval(q, *data, *self._lam0)[3].reshape(-1)
             return FrameSolution(q, self._errors(p, measured), float("nan"), float("nan"), 0.0,
-                                 0, FrameStatus.NO_MARKERS)
+                                 0, Status.NO_MARKERS)
         first = None
         if fallback is not None:
             other = np.clip(np.asarray(fallback, dtype=float).reshape(-1), self.lower,
@@ -351,7 +343,7 @@ class MarkerIK:
     def _iterate(self, q: np.ndarray, data: tuple[np.ndarray, ...], tolerance: float,
                  max_iterations: int,
                  first: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
-                 ) -> tuple[np.ndarray, float, np.ndarray, int, FrameStatus]:
+                 ) -> tuple[np.ndarray, float, np.ndarray, int, Status]:
         lower, upper = self.lower, self.upper
         bounded = bool(np.isfinite(lower).any() or np.isfinite(upper).any())
         f, g, H, p = self._point(q, data) if first is None else first
@@ -369,7 +361,7 @@ class MarkerIK:
             Hf = H[np.ix_(free, free)] if any_held else H
             gf = g[free] if any_held else g
             if not np.any(gf):
-                return q, f, p, iteration - 1, FrameStatus.CONVERGED
+                return q, f, p, iteration - 1, Status.CONVERGED
             scale = np.abs(np.diag(Hf)) + 1e-12
             while True:
                 A = Hf + np.diag(mu * scale) if mu > 0 else Hf
@@ -390,7 +382,7 @@ class MarkerIK:
                     break
                 if largest < tolerance * 1e-3 or mu > 1e12:
                     # no decrease even along a negligible step: optimal to rounding
-                    return q, f, p, iteration, FrameStatus.CONVERGED
+                    return q, f, p, iteration, Status.CONVERGED
                 mu = max(mu * 10.0, 1e-8)
             undamped = mu < 1e-6
             q, f, g, H, p = q_new, f_new, g_new, H_new, p_new
@@ -399,14 +391,14 @@ class MarkerIK:
             rho = largest / last_step if np.isfinite(last_step) and last_step > 0 else 1.0
             remaining = largest * rho / (1.0 - rho) if rho < 0.5 else np.inf
             if undamped and (largest < tolerance or remaining < tolerance):
-                return q, f, p, iteration, FrameStatus.CONVERGED
+                return q, f, p, iteration, Status.CONVERGED
             last_step = largest if undamped else np.inf
             mu = mu * 0.1 if mu > 1e-8 else 0.0
-        return q, f, p, max_iterations, FrameStatus.MAX_ITERATIONS
+        return q, f, p, max_iterations, Status.MAX_ITERATIONS
 
     def _iterate_constrained(self, q: np.ndarray, data: tuple[np.ndarray, ...],
                              tolerance: float, max_iterations: int
-                             ) -> tuple[np.ndarray, float, np.ndarray, int, FrameStatus]:
+                             ) -> tuple[np.ndarray, float, np.ndarray, int, Status]:
         """Newton–KKT (SQP) steps on the exact Hessian of the Lagrangian for c(q) = 0, with
         the same bound handling and damping; steps limited to 0.5 (rad or m) per coordinate and
         backtracked on the l1 merit f + ρ‖c‖₁ (Han 1977), or taken in full once they are small
@@ -465,14 +457,14 @@ class MarkerIK:
                 if accepted:
                     break
                 if mu > 1e12:
-                    return q, f, p, iteration, FrameStatus.MAX_ITERATIONS
+                    return q, f, p, iteration, Status.MAX_ITERATIONS
                 mu = max(mu * 10.0, 1e-8)
             undamped = mu < 1e-6 and alpha == 1.0
             q, f, g, H, p, c, A, lam = q_new, f_new, g_new, H_new, p_new, c_new, A_new, lam_new
             if undamped and largest < tolerance and float(np.max(np.abs(c))) < 1e-9:
-                return q, f, p, iteration, FrameStatus.CONVERGED
+                return q, f, p, iteration, Status.CONVERGED
             mu = mu * 0.1 if mu > 1e-8 else 0.0
-        return q, f, p, max_iterations, FrameStatus.MAX_ITERATIONS
+        return q, f, p, max_iterations, Status.MAX_ITERATIONS
 
     def solve_trial(self, measured: np.ndarray, weights: np.ndarray, q0: np.ndarray, *,
                     coordinate_values: np.ndarray | None = None,
@@ -521,7 +513,7 @@ class MarkerIK:
         E = np.full((n_frames, self.m), np.nan)
         rms, largest, objective, wall = (np.full(n_frames, np.nan) for _ in range(4))
         iterations = np.zeros(n_frames, dtype=int)
-        status: list[FrameStatus] = []
+        status: list[Status] = []
         q = np.asarray(q0, dtype=float).reshape(-1)
         previous: np.ndarray | None = None
         for i in range(n_frames):
@@ -541,7 +533,7 @@ class MarkerIK:
                 max_iterations=first_max_iterations if i == 0 else max_iterations,
                 fallback=fallback)
             wall[i] = time.perf_counter() - start
-            if solution.status is FrameStatus.NO_MARKERS:
+            if solution.status is Status.NO_MARKERS:
                 previous = None           # a gap: restart the extrapolation after it
             else:
                 previous, q = (q if i > 0 else None), solution.q
@@ -554,4 +546,4 @@ class MarkerIK:
         return TrialSolution(Q, E, rms, largest, objective, iterations, tuple(status), wall)
 
 
-__all__ = ["FrameSolution", "FrameStatus", "MarkerIK", "TrialSolution"]
+__all__ = ["FrameSolution", "MarkerIK", "TrialSolution"]

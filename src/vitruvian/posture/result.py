@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -10,19 +9,7 @@ from typing import Any, Literal
 import numpy as np
 
 from vitruvian.model import State
-
-
-class Status(enum.Enum):
-    CONVERGED = "converged"          # IPOPT Solve_Succeeded / SQP met its tolerances
-    ACCEPTABLE = "acceptable"        # Solved_To_Acceptable_Level
-    INFEASIBLE = "infeasible"        # e.g. a target out of reach: the closest posture
-    MAX_ITERATIONS = "max_iterations"
-    FAILED = "failed"                # anything else; see PostureResult.message
-
-    @property
-    def ok(self) -> bool:
-        return self in (Status.CONVERGED, Status.ACCEPTABLE)
-
+from vitruvian.status import Status
 
 IPOPT_STATUS = {
     "Solve_Succeeded": Status.CONVERGED,

@@ -1,39 +1,26 @@
-"""A small dense SQP for advanced IK: compiled CasADi derivatives + a dual active-set QP.
+"""The posture strategy of the shared SQP (:mod:`vitruvian._sqp`) for advanced IK.
 
 Each iteration makes one call to a compiled function that returns f, ∇f, g, ∂g/∂x and the
-exact Hessian of the Lagrangian; the Hessian is made positive definite by the smallest
-diagonal shift that lets a Cholesky factorisation succeed; the QP subproblem (equalities,
-inequalities and bounds) is solved by DAQP (dual active set, warm-started from the last active
-set; ``quadprog`` when DAQP is missing); an l1 merit
-line search globalises the steps. Warm-started from the previous posture and multipliers it
-typically converges in 2–5 iterations. Anything it cannot solve (an infeasible QP, a target
-out of reach) is reported so that the caller falls back to IPOPT.
+exact Hessian of the Lagrangian; the Hessian is made positive definite first by adding
+``ρ J_eqᵀJ_eq`` (an augmented-Lagrangian term that leaves the step unchanged on the
+equality-feasible set) and, as the last resort, by the smallest diagonal shift that lets a
+Cholesky factorisation succeed; the shared loop solves the QP subproblem (DAQP, warm-started
+from the last active set; ``quadprog`` when DAQP is missing) and line-searches the l1 merit.
+Warm-started from the previous posture and multipliers it typically converges in 2–5
+iterations. Anything it cannot solve (an infeasible QP, a target out of reach) is reported so
+that the caller falls back to IPOPT.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import casadi
 import numpy as np
 
 from vitruvian._codegen import native_function
-
-try:
-    import quadprog
-except ImportError:  # pragma: no cover - quadprog is a core dependency
-    quadprog = None
-
 from vitruvian._qp import WarmStartedQP
+from vitruvian._sqp import Iterate, SQPOutcome, SQPSettings, sqp
 
-
-@dataclass
-class SQPOutcome:
-    x: np.ndarray
-    lam_g: np.ndarray
-    converged: bool
-    iterations: int
-    message: str
+__all__ = ["DenseSQP", "SQPOutcome"]
 
 
 class DenseSQP:
@@ -41,8 +28,6 @@ class DenseSQP:
 
     def __init__(self, nlp: dict, lbg: np.ndarray, ubg: np.ndarray, *, compile: bool = True,
                  name: str = "vt_sqp") -> None:
-        if quadprog is None:  # pragma: no cover
-            raise RuntimeError("quadprog is not installed")
         x, p, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
         ng = int(g.numel())
         lbg, ubg = np.asarray(lbg, float), np.asarray(ubg, float)
@@ -68,19 +53,13 @@ class DenseSQP:
         self.n = int(x.numel())
         self.lbg, self.ubg = lbg, ubg
         self.eq = np.flatnonzero(self.lbg == self.ubg)
-        self.lo = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.lbg))
-        self.up = np.flatnonzero((self.lbg != self.ubg) & np.isfinite(self.ubg))
-        # QP constraint matrix [J_eqᵀ, J_loᵀ, −J_upᵀ, I, −I]: the bound columns never change
-        rows = self.eq.size + self.lo.size + self.up.size
-        self._C = np.zeros((self.n, rows + 2 * self.n))
-        self._C[:, rows:rows + self.n] = np.eye(self.n)
-        self._C[:, rows + self.n:] = -np.eye(self.n)
-        self._rows = rows
+        self.equality = self.lbg == self.ubg
         self._rho = 0.0          # the last regularisation that worked (tried first)
         # Warm-started QPs: the equality rows first, then the inequalities
-        self._ineq = np.flatnonzero(self.lbg != self.ubg)
-        self._qp = WarmStartedQP(self.n, np.arange(self.eq.size + self._ineq.size)
-                                 < self.eq.size) if WarmStartedQP.available else None
+        self._qp = WarmStartedQP(self.n, np.arange(self.lbg.size) < self.eq.size) \
+            if WarmStartedQP.available else None
+        self._step_tolerance = 1e-9
+        self._constraint_tolerance = 1e-9
 
     def _convexify(self, H: np.ndarray, J_eq: np.ndarray) -> tuple[np.ndarray | None, float]:
         """A positive-definite matrix with the same QP solution where possible.
@@ -124,111 +103,45 @@ class DenseSQP:
         if self._qp is not None:
             self._qp.reset()
 
-    def _violation(self, g: np.ndarray) -> np.ndarray:
-        return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
+    # ------------------------------------------------------------ the strategy
+    def derivatives(self, x: np.ndarray, p: np.ndarray, lam: np.ndarray
+                    ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        # the compiled Hessian is that of f − μᵀg (μ = −λ)
+        f, grad, g, J, H = self._eval(x, p, -lam)
+        ng = self.lbg.size
+        J = J.reshape(ng, self.n) if ng else np.zeros((0, self.n))
+        return float(f[0, 0]), grad.ravel().copy(), g.ravel().copy(), J, 0.5 * (H + H.T)
+
+    def evaluate(self, x: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray]:
+        f, g = self._fg(x, p)
+        return float(f[0, 0]), g.ravel()
+
+    def convexify(self, H: np.ndarray, J: np.ndarray) -> tuple[np.ndarray | None, float]:
+        return self._convexify(H, J[self.eq])
+
+    def converged_before_step(self, it: Iterate) -> bool:
+        return it.step <= self._step_tolerance and it.violation <= self._constraint_tolerance
+
+    def converged_after_step(self, it: Iterate, full_step: bool, violation_after: float
+                             ) -> bool:
+        # Quadratic convergence: a full step this small leaves an error of its square.
+        return full_step and it.step <= 1e-6 and violation_after <= self._constraint_tolerance
 
     def solve(self, x0: np.ndarray, p: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, *,
               lam0: np.ndarray | None = None, max_iterations: int = 12,
-              step_tolerance: float = 1e-9, constraint_tolerance: float = 1e-9) -> SQPOutcome:
-        x = np.clip(np.asarray(x0, dtype=float), lbx, ubx)
-        ng = self.lbg.size
-        lam = np.zeros(ng) if lam0 is None or len(lam0) != ng else np.array(lam0, dtype=float)
-        nu = 1.0
-        eq = self.eq
-        for iteration in range(1, max_iterations + 1):
-            f, grad, g, J, H = self._eval(x, p, lam)
-            f = float(f[0, 0])
-            grad, g = grad.ravel().copy(), g.ravel().copy()
-            J = J.reshape(ng, self.n) if ng else np.zeros((0, self.n))
-            G, rho = self._convexify(0.5 * (H + H.T), J[eq])
-            if G is None:
-                return SQPOutcome(x, lam, False, iteration, "Hessian regularisation failed")
-            if self._qp is not None:
-                solution = self._qp_daqp(G, grad, J, g, x, lbx, ubx, rho)
-                if solution is None:
-                    return SQPOutcome(x, lam, False, iteration, "QP subproblem infeasible")
-                d, lam_new = solution
-            else:
-                solution = self._qp_quadprog(G, grad, J, g, x, lbx, ubx, rho)
-                if isinstance(solution, str):
-                    return SQPOutcome(x, lam, False, iteration, f"QP subproblem: {solution}")
-                d, lam_new = solution
-            violation = self._violation(g)
-            step = float(np.max(np.abs(d), initial=0.0))
-            if step <= step_tolerance and np.max(violation, initial=0.0) <= constraint_tolerance:
-                return SQPOutcome(x, lam_new, True, iteration, "converged")
-            # l1 merit line search
-            # penalty above the multipliers; allowed to fall again after a spurious spike
-            nu = max(0.5 * nu, 1.1 * float(np.max(np.abs(lam_new), initial=0.0)), 1e-3)
-            phi0 = f + nu * float(np.sum(violation))
-            slope = float(grad @ d) - nu * float(np.sum(violation))
-            t = 1.0
-            while True:
-                x_trial = np.clip(x + t * d, lbx, ubx)
-                f_t, g_t = self._fg(x_trial, p)
-                violation_t = self._violation(g_t.ravel())
-                phi = float(f_t[0, 0]) + nu * float(np.sum(violation_t))
-                if phi <= phi0 + 1e-4 * t * min(slope, 0.0) or t < 1e-3:
-                    break
-                t *= 0.5
-            x = x_trial
-            lam = lam + t * (lam_new - lam)
-            # Quadratic convergence: a full step this small leaves an error of its square.
-            if t == 1.0 and step <= 1e-6 and np.max(violation_t, initial=0.0) <= \
-                    constraint_tolerance:
-                return SQPOutcome(x, lam, True, iteration, "converged")
-        return SQPOutcome(x, lam, False, max_iterations, "maximum iterations")
+              step_tolerance: float = 1e-9, constraint_tolerance: float = 1e-9,
+              use_quadprog: bool = False) -> SQPOutcome:
+        """Solve from ``x0``. Multipliers in and out use the sign of ``L = f − λᵀg``.
 
-    def _qp_daqp(self, G, grad, J, g, x, lbx, ubx, rho):
-        """The QP step by the warm-started dual active-set solver; returns (d, λ) with the
-        sign convention of the quadprog path, or None."""
-        eq, ineq = self.eq, self._ineq
-        A = np.vstack([J[eq], J[ineq]])
-        for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):   # Powell relaxation, as quadprog's
-            lower_g = self.lbg[ineq] - g[ineq]
-            upper_g = self.ubg[ineq] - g[ineq]
-            lower_g = np.where(lower_g > 0, theta * lower_g, lower_g)
-            upper_g = np.where(upper_g < 0, theta * upper_g, upper_g)
-            solution = self._qp.solve(G, grad, A, np.concatenate([-theta * g[eq], lower_g]),
-                                      np.concatenate([-theta * g[eq], upper_g]),
-                                      lbx - x, ubx - x)
-            if solution is not None:
-                break
-        else:
-            return None
-        d, mult = solution
-        lam_new = np.zeros(self.lbg.size)
-        # the ρ J_eqᵀJ_eq term adds ρ·J_eq d = −ρ·θ·g_eq to the equality multipliers
-        lam_new[eq] = -mult[:eq.size] + rho * theta * g[eq]
-        lam_new[ineq] = -mult[eq.size:]
-        return d, lam_new
-
-    def _qp_quadprog(self, G, grad, J, g, x, lbx, ubx, rho):
-        eq, lo, up = self.eq, self.lo, self.up
-        meq = eq.size
-        # quadprog: min ½ dᵀG d − aᵀd  s.t.  Cᵀd ≥ b, the first meq rows as equalities
-        C = self._C
-        if lo.size or up.size:
-            C[:, :self._rows] = np.hstack([J[eq].T, J[lo].T, -J[up].T])
-        else:
-            C[:, :meq] = J.T
-        b_lo, b_up = self.lbg[lo] - g[lo], g[up] - self.ubg[up]
-        # Far from the targets the linearised constraints may be inconsistent with the
-        # bounds: relax them (Powell) by theta until the QP has a solution.
-        failure = ""
-        for theta in (1.0, 0.5, 0.25, 0.1, 0.03, 0.01):
-            b = np.concatenate([-theta * g[eq], np.where(b_lo > 0, theta * b_lo, b_lo),
-                                np.where(b_up > 0, theta * b_up, b_up), lbx - x, x - ubx])
-            try:
-                d, _, _, _, multipliers, _ = quadprog.solve_qp(G, -grad, C, b, meq)
-                break
-            except ValueError as err:
-                failure = str(err)
-        else:
-            return failure
-        lam_new = np.zeros(self.lbg.size)
-        # the ρ J_eqᵀJ_eq term adds ρ·J_eq d = −ρ·θ·g_eq to the equality multipliers
-        lam_new[eq] = multipliers[:meq] + rho * theta * g[eq]
-        lam_new[lo] += multipliers[meq:meq + lo.size]
-        lam_new[up] -= multipliers[meq + lo.size:meq + lo.size + up.size]
-        return d, lam_new
+        Args:
+            use_quadprog: Solve the QP subproblems with quadprog (the fallback used when DAQP
+                is missing) instead of the warm-started DAQP.
+        """
+        self._step_tolerance = step_tolerance
+        self._constraint_tolerance = constraint_tolerance
+        outcome = sqp(self, x0, p, lbx, ubx,
+                      lam0=None if lam0 is None else -np.asarray(lam0, dtype=float),
+                      qp=None if use_quadprog else self._qp,
+                      settings=SQPSettings(max_iterations=max_iterations))
+        outcome.lam_g = -outcome.lam_g
+        return outcome
