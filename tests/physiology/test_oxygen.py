@@ -12,6 +12,9 @@ from hypothesis import strategies as st
 
 import vitruvian.physiology as ph
 from vitruvian.errors import InputError
+from vitruvian.physiology import metabolism as ph_metabolism
+from vitruvian.physiology import oxygen as ph_oxygen
+from vitruvian.physiology import person as ph_person
 
 MAN = ph.Person(sex="male", age=30, body_mass=75.0, stature=1.76)
 
@@ -22,16 +25,16 @@ def test_ramp_on_matches_the_reference_worked_example():
     # A0 = 0.2/(1 - e^-2) = 0.2313, A1 = 0.8, tau0 = 10 s, TD1 = 20 s, tau1 = 30 s.
     t = [0, 10, 20, 30, 60, 120, 180, 300]
     expected = [0.300, 0.446, 0.500, 0.727, 1.089, 1.272, 1.296, 1.300]
-    np.testing.assert_allclose(ph.ramp_on(t, start=0.3, target=1.3), expected, atol=1.5e-3)
+    np.testing.assert_allclose(ph_oxygen.ramp_on(t, start=0.3, target=1.3), expected, atol=1.5e-3)
 
 
 def test_ramp_on_closed_form_in_each_phase():
     a0 = 0.2 / (1 - math.exp(-2.0))
     for t in (5.0, 15.0):
-        assert ph.ramp_on(t, start=0.3, target=1.3) == pytest.approx(
+        assert ph_oxygen.ramp_on(t, start=0.3, target=1.3) == pytest.approx(
             0.3 + a0 * (1 - math.exp(-t / 10)))
     for t in (25.0, 90.0):
-        assert ph.ramp_on(t, start=0.3, target=1.3) == pytest.approx(
+        assert ph_oxygen.ramp_on(t, start=0.3, target=1.3) == pytest.approx(
             0.3 + 0.2 + 0.8 * (1 - math.exp(-(t - 20) / 30)))
 
 
@@ -50,7 +53,7 @@ def test_a_step_up_rises_monotonically_with_the_phase2_time_constant():
     t = np.arange(30, 200)
     gap = result.vo2_demand[-1] - vo2[t]
     slope = np.polyfit(t, np.log(gap), 1)[0]
-    assert -1.0 / slope == pytest.approx(ph.MODERATE.tau1, rel=0.02)
+    assert -1.0 / slope == pytest.approx(ph_oxygen.MODERATE.tau1, rel=0.02)
     # ~63 % of the primary rise done one tau1 after TD1
     primary_start = vo2[20]
     done = (vo2[20 + 30] - primary_start) / (result.vo2_demand[-1] - primary_start)
@@ -58,10 +61,10 @@ def test_a_step_up_rises_monotonically_with_the_phase2_time_constant():
 
 
 def test_ramp_off_mirrors_ramp_on():
-    symmetric = ph.KineticParameters(off_delay=ph.MODERATE.delay1)
+    symmetric = ph.KineticParameters(off_delay=ph_oxygen.MODERATE.delay1)
     t = np.arange(0, 400)
-    rise = np.asarray(ph.ramp_on(t, start=0.3, target=1.5, parameters=symmetric)) - 0.3
-    fall = 1.5 - np.asarray(ph.ramp_off(t, start=1.5, target=0.3, parameters=symmetric))
+    rise = np.asarray(ph_oxygen.ramp_on(t, start=0.3, target=1.5, parameters=symmetric)) - 0.3
+    fall = 1.5 - np.asarray(ph_oxygen.ramp_off(t, start=1.5, target=0.3, parameters=symmetric))
     np.testing.assert_allclose(fall, rise, atol=1e-12)
     # With the default (shorter) off delay the simulated recovery still mirrors the rise:
     # the same time constant and the half-way time within the 5 s difference of the delays.
@@ -77,7 +80,7 @@ def test_ramp_off_mirrors_ramp_on():
 def test_heavy_step_shows_the_slow_component_and_moderate_does_not():
     moderate = _step(0.0, 100.0, after=480)        # ~54 % VO2max
     heavy = _step(0.0, 200.0, after=480)           # ~88 % VO2max
-    vo2max = ph.vo2max(MAN)
+    vo2max = ph_person.vo2max(MAN)
     assert moderate.vo2_demand[-1] < 0.65 * vo2max < heavy.vo2_demand[-1]
     # moderate: at steady state after 3 min (drift 3 -> 8 min below 1 % of the rise)
     rise = moderate.vo2[-1] - moderate.vo2[0]
@@ -86,23 +89,23 @@ def test_heavy_step_shows_the_slow_component_and_moderate_does_not():
     rise = heavy.vo2[-1] - heavy.vo2[0]
     assert heavy.vo2[-1] - heavy.vo2[120 + 180] > 0.05 * rise
     # and before TD2 the heavy curve is the primary component alone
-    expected = ph.ramp_on(100.0, start=heavy.vo2[120], target=heavy.vo2_demand[-1],
-                          parameters=ph.HEAVY)
+    expected = ph_oxygen.ramp_on(100.0, start=heavy.vo2[120], target=heavy.vo2_demand[-1],
+                          parameters=ph_oxygen.HEAVY)
     assert heavy.vo2[220] == pytest.approx(expected, rel=1e-6)
 
 
 def test_uptake_never_falls_below_baseline_nor_rises_above_vo2max():
     result = _step(400.0, 0.0, before=1500, after=600)  # 400 W: above VO2max
-    assert result.vo2_demand[0] > ph.vo2max(MAN)
-    assert result.vo2.max() <= ph.vo2max(MAN) + 1e-12
-    assert result.vo2.max() == pytest.approx(ph.vo2max(MAN), rel=1e-3)
-    assert result.vo2.min() >= ph.baseline_vo2(MAN) - 1e-12
+    assert result.vo2_demand[0] > ph_person.vo2max(MAN)
+    assert result.vo2.max() <= ph_person.vo2max(MAN) + 1e-12
+    assert result.vo2.max() == pytest.approx(ph_person.vo2max(MAN), rel=1e-3)
+    assert result.vo2.min() >= ph_person.baseline_vo2(MAN) - 1e-12
 
 
 def test_a_ramp_in_power_follows_one_curve():
     # A slow ramp (1 W/s) must keep the primary-component kinetics, not restart phase 1.
     power = np.concatenate([np.zeros(60), np.linspace(0, 120, 120), np.full(300, 120.0)])
-    watts_to_activity = [ph.cycling_power(MAN, p) for p in power]
+    watts_to_activity = [ph_metabolism.cycling_power(MAN, p) for p in power]
     result = ph.simulate_power(MAN, watts_to_activity)
     assert np.all(np.diff(result.vo2) >= -1e-12)
     lag = result.vo2_demand[:-1] - result.vo2[1:]
@@ -115,9 +118,9 @@ def test_a_ramp_in_power_follows_one_curve():
 @given(st.lists(st.floats(0.0, 300.0), min_size=1, max_size=6),
        st.integers(10, 200))
 def test_uptake_stays_between_baseline_and_vo2max_and_moves_toward_demand(powers, seconds):
-    demand_w = np.repeat([ph.cycling_power(MAN, p) for p in powers], seconds)
+    demand_w = np.repeat([ph_metabolism.cycling_power(MAN, p) for p in powers], seconds)
     result = ph.simulate_power(MAN, demand_w)
-    base, peak = ph.baseline_vo2(MAN), ph.vo2max(MAN)
+    base, peak = ph_person.baseline_vo2(MAN), ph_person.vo2max(MAN)
     assert np.all(result.vo2 >= base - 1e-12) and np.all(result.vo2 <= peak + 1e-12)
     target = np.clip(result.vo2_demand[:-1], base, peak)
     before, after = result.vo2[:-1], result.vo2[1:]
@@ -127,8 +130,8 @@ def test_uptake_stays_between_baseline_and_vo2max_and_moves_toward_demand(powers
 
 
 def test_step_uptake_holds_at_steady_state():
-    state = ph.UptakeState(1.0, 0, 1.0, 1.0)
-    after = ph.step_uptake(state, 1.0, baseline=0.3, vo2max=3.0)
+    state = ph_oxygen.UptakeState(1.0, 0, 1.0, 1.0)
+    after = ph_oxygen.step_uptake(state, 1.0, baseline=0.3, vo2max=3.0)
     assert after.vo2 == 1.0 and after.direction == 0
 
 

@@ -11,6 +11,7 @@ import pytest
 
 import vitruvian.physiology as ph
 from vitruvian.errors import InputError
+from vitruvian.physiology import metabolism as ph_metabolism
 
 ISSUE_PROFILE = """
 person: {sex: male, age: 30, mass: 75, stature: 1.76}   # fitness optional
@@ -39,10 +40,12 @@ def test_the_issue_profile_loads_and_runs(tmp_path):
     assert [s.label for s in result.phases] == ["rest", "cycling 100 W", "walking 1.4 m/s",
                                                 "350 W metabolic"]
     # energy is the integral of the demanded power, basal included: check against the phases
-    bmr = ph.basal_metabolic_rate(profile.person)
+    bmr = ph_metabolism.basal_metabolic_rate(profile.person)
     rest = 3.5e-3 * 75 * 20.92e3 / 60                     # 1 MET [W]
-    expected = (120 * rest + 360 * (ph.cycling_power(profile.person, 100) + bmr)
-                + 300 * (ph.walking_power(profile.person, 1.4) + bmr) + 60 * (350 + bmr)) / 1e3
+    cycling = ph_metabolism.cycling_power(profile.person, 100)
+    walking = ph_metabolism.walking_power(profile.person, 1.4)
+    expected = (120 * rest + 360 * (cycling + bmr) + 300 * (walking + bmr)
+                + 60 * (350 + bmr)) / 1e3
     assert result.energy[-1] == pytest.approx(expected, rel=1e-9)
     assert np.all(np.diff(result.energy) > 0)
 
