@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 import vitruvian as vt
 from vitruvian.errors import InputError, ProblemError
 from vitruvian.io.markers import read_markers
+from vitruvian.measures.human_like import THORACOSCAPULAR_PROTRACTION_RHYTHM
 from vitruvian.validation import (
     SEATED_JOINTS,
     Subject,
@@ -263,6 +264,21 @@ def test_human_like_symbolic_equals_numeric(rng):
         float(vt.measures.human_like(model, q, q0, dofs=free, **kwargs)), rel=1e-12)
 
 
+def test_protraction_rhythm_refers_the_clavicle_protraction_to_the_humeral_elevation(rng):
+    # written out: γ_g ((q_p − k_p θ_HT) / span)² / G / λ for the protraction DOF alone (its
+    # limit penalty weighted 0 by default)
+    model = vt.Model.from_anthropometry()
+    i = model.dof_index("right_clavicle_protraction")
+    q = rng.uniform(model.lower, model.upper, size=(3, model.n_dof))
+    k_p, girdle, lam = THORACOSCAPULAR_PROTRACTION_RHYTHM, 3.0, 1e3
+    theta = vt.measures.humerothoracic_elevation(model, q)
+    span = model.upper[i] - model.lower[i]
+    expected = girdle * ((q[:, i] - k_p * theta) / span) ** 2 / 1e6 / lam
+    got = vt.measures.human_like(model, q, girdle_weight=girdle, limit_weight=lam,
+                                 protraction_rhythm=k_p, dofs=[i])
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+
+
 def test_humerothoracic_elevation_of_pure_flexion_is_the_flexion():
     model = vt.Model.from_anthropometry()
     hanging = vt.measures.humerothoracic_elevation(model, model.neutral)
@@ -319,6 +335,10 @@ def test_cli_writes_the_study(runner, tmp_path):
     assert set(summary["effort"]) == {"forward", "across", "all"}
     rows = (out / "errors.csv").read_text().splitlines()
     assert len(rows) == 1 + 2 * 2 and rows[0].startswith("trial,task,model,elbow_error_cm")
+    # --joint-angles (default): the per-DOF comparison with the marker IK of the scaled model
+    assert "right_shoulder_flexion_error_deg" in rows[0] and "ik_marker_rms_mm" in rows[0]
+    assert summary["human_like"]["forward"]["joint_rms_deg"] > 0.0
+    assert "Marker IK of the captured end postures" in (out / "summary.md").read_text()
     trials = json.loads((out / "trials.json").read_text())["trials"]
     assert [t["task"] for t in trials] == ["forward", "across"]
     assert (out / "arms.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -348,9 +368,10 @@ def test_cli_missing_static_exits_2(runner, tmp_path):
 def test_cli_check_exits_1_when_the_first_model_misses_a_target(runner, tmp_path):
     # on AR1 alone the default model's swivel error is 13.6 deg (> 10): the across task fails
     result = runner.invoke(_app(), _args(tmp_path / "o", "--model", "human_like", "--check",
-                                         "--no-pictures"))
+                                         "--no-pictures", "--no-joint-angles"))
     assert result.exit_code == 1, result.output
     assert "misses the targets on: across" in result.stderr
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())["medians"]
     assert summary["human_like"]["across"]["swivel_error_deg"] > 10.0
     assert summary["human_like"]["forward"]["swivel_error_deg"] <= 10.0
+    assert "joint_rms_deg" not in summary["human_like"]["forward"]      # --no-joint-angles

@@ -69,6 +69,11 @@ def reaching_command(
                                      "(greater-tubercle marker).")] = "centre",
     fingertip: Annotated[str | None, typer.Option(
         "--fingertip", help="Fingertip marker (default RFTP or LFTP by --side).")] = None,
+    joint_angles: Annotated[bool, typer.Option(
+        "--joint-angles/--no-joint-angles",
+        help="Also capture the arm's joint angles by marker IK on the model scaled to the "
+             "static trial (same free DOFs as the prediction) and report the per-DOF errors "
+             "predicted - captured (deg) and the IK's marker residuals (mm).")] = True,
     pictures: Annotated[bool, typer.Option(
         "--pictures/--no-pictures", help="Write arms.png and trials.png.")] = True,
     check: Annotated[bool, typer.Option(
@@ -84,13 +89,29 @@ def reaching_command(
     fingertip target is the captured fingertip at the end of the trial,
     relative to the shoulder reference at the start. Reported per trial
     and as medians per task: elbow, wrist and shoulder errors (cm),
-    included-angle and swivel-angle errors (deg); see docs/validation.md.
+    included-angle and swivel-angle errors (deg); with --joint-angles (the
+    default) also the arm's joint angles against marker IK on the model
+    scaled to the static trial: per-DOF errors (deg), their RMS, and the
+    IK's marker residuals (mm); see docs/validation.md.
     Exit 0 done, 1 a prediction did not converge (or --check failed),
     2 bad input.
     """
     from vitruvian.io.atomic import check_folder_writable
-    from vitruvian.validation import Subject, capture_reaches, posture_model, run_reaching_study
-    from vitruvian.validation.report import meets_targets, summary_table, write_study
+    from vitruvian.validation import (
+        Subject,
+        capture_joint_angles,
+        capture_reaches,
+        posture_model,
+        run_reaching_study,
+        scale_subject,
+    )
+    from vitruvian.validation.report import (
+        ik_table,
+        joint_angle_table,
+        meets_targets,
+        summary_table,
+        write_study,
+    )
 
     if side not in ("right", "left"):
         raise InputError(f"--side {side!r}: expected right or left.")
@@ -113,13 +134,22 @@ def reaching_command(
                                facing=facing,                      # type: ignore[arg-type]
                                shoulder_reference=shoulder_reference,  # type: ignore[arg-type]
                                fingertip=fingertip)
-    study = run_reaching_study(subject, captured, models)
+    angles = None
+    if joint_angles:
+        scaled = scale_subject(subject, static_trial, marker_set=marker_set)
+        angles = capture_joint_angles(scaled, reaches, captured)
+    study = run_reaching_study(subject, captured, models, captured_angles=angles)
     written = write_study(study, output, pictures=pictures)
     if as_json:
         typer.echo(json.dumps({"medians": study.summary(),
                                "files": [str(p) for p in written]}, indent=1))
     else:
         typer.echo(summary_table(study))
+        if angles:
+            typer.echo("\njoint angles, predicted - captured by marker IK (medians, deg):")
+            typer.echo(joint_angle_table(study))
+            typer.echo("\nmarker IK of the captured end postures:")
+            typer.echo(ik_table(study))
         typer.echo(f"wrote {len(written)} files to {output}")
     if check:
         verdict = meets_targets(study, models[0].name)

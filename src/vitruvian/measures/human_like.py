@@ -21,7 +21,11 @@ everything of the discomfort except the girdle:
   k_e = 0.17 is the mean of the least-squares slopes of clavicle elevation against humeral
   elevation in the four thoracoscapular-model arm raises (flexion and abduction, with and
   without 2 kg: 0.142–0.208) of Belli et al. (2023, PLOS ONE 18:e0295003; model of Seth et
-  al. 2019, Front Neurorobot 13:90), measured in docs/validation.md.
+  al. 2019, Front Neurorobot 13:90), measured in docs/validation.md. The clavicle protraction
+  may follow it too, :math:`r = k_p\,\theta_{HT}` (``protraction_rhythm``; default 0, the
+  neutral reference): the same data give k_p = −0.168, a retraction
+  (:data:`THORACOSCAPULAR_PROTRACTION_RHYTHM`), which docs/validation.md measured as a
+  candidate and did not adopt (it generalises worse across the two reach tasks).
 * :math:`\Delta q_i^{0} = (q_i - q_i^0)/(q_i^U - q_i^L)`: the displacement from the initial
   posture (the Santos effort measure), with share α: people change a posture they hold no
   more than they need to (posture-based motion planning, Rosenbaum et al. 2001, Psychol Rev
@@ -70,6 +74,15 @@ HUMAN_LIKE_LIMIT_WEIGHT = 1.0e3
 HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT: float | None = 0.0
 #: Clavicle elevation per humerothoracic elevation [rad/rad] (thoracoscapular data, above).
 HUMAN_LIKE_ELEVATION_RHYTHM = 0.17
+#: Clavicle protraction per humerothoracic elevation in the default [rad/rad]: none (the
+#: reference is neutral); docs/validation.md measures the candidate below.
+HUMAN_LIKE_PROTRACTION_RHYTHM = 0.0
+#: Clavicle protraction per humeral elevation in the thoracoscapular arm raises [rad/rad]:
+#: the mean of the least-squares slopes of ``clav_prot`` against ``shoulder_elv`` below 120°
+#: (flexion −0.129 and −0.192 with 2 kg, abduction −0.173 and −0.178; Belli et al. 2023,
+#: PLOS ONE 18:e0295003): the clavicle *retracts* as the arm rises, as Ludewig et al. (2009,
+#: J Bone Joint Surg Am 91:378–389) measured in every plane of elevation.
+THORACOSCAPULAR_PROTRACTION_RHYTHM = -0.168
 
 
 def humerothoracic_elevation(model: Model, q: Any, side: str = "right") -> Any:
@@ -91,17 +104,22 @@ def humerothoracic_elevation(model: Model, q: Any, side: str = "right") -> Any:
     return np.arctan2(np.linalg.norm(across, axis=-1), np.sum(humerus * down, axis=-1))
 
 
-def _reference(model: Model, q: Any, idx: np.ndarray, elevation_rhythm: float) -> Any:
+def _reference(model: Model, q: Any, idx: np.ndarray, elevation_rhythm: float,
+               protraction_rhythm: float = 0.0) -> Any:
     """Per selected DOF the displacement reference: neutral, or the rhythm for the clavicle
-    elevation (numeric (..., k) or a CasADi column)."""
+    elevation and protraction (numeric (..., k) or a CasADi column)."""
     neutral = model.neutral[idx]
     rhythm = {}
-    if elevation_rhythm != 0.0:
-        for side in ("right", "left"):
-            name = f"{side}_clavicle_elevation"
-            if name in model.dof_names and model.dof_index(name) in set(idx.tolist()):
-                rhythm[model.dof_index(name)] = elevation_rhythm * humerothoracic_elevation(
-                    model, q, side)
+    selected = set(idx.tolist())
+    for side in ("right", "left"):
+        slopes = {f"{side}_clavicle_elevation": elevation_rhythm,
+                  f"{side}_clavicle_protraction": protraction_rhythm}
+        wanted = {name: k for name, k in slopes.items()
+                  if k != 0.0 and name in model.dof_names and model.dof_index(name) in selected}
+        if wanted:
+            elevation = humerothoracic_elevation(model, q, side)
+            for name, k in wanted.items():
+                rhythm[model.dof_index(name)] = k * elevation
     if B.is_symbolic(q):
         return casadi.vertcat(*[rhythm[int(i)] if int(i) in rhythm else float(neutral[k])
                                 for k, i in enumerate(idx)])
@@ -117,6 +135,7 @@ def human_like(model: Model, q: Any, q_initial: Any = None, *,
                girdle_weight: float = HUMAN_LIKE_GIRDLE_WEIGHT,
                initial_share: float = HUMAN_LIKE_INITIAL_SHARE,
                elevation_rhythm: float = HUMAN_LIKE_ELEVATION_RHYTHM,
+               protraction_rhythm: float = HUMAN_LIKE_PROTRACTION_RHYTHM,
                limit_weight: float = HUMAN_LIKE_LIMIT_WEIGHT,
                girdle_limit_weight: float | None = HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT,
                dofs: Sequence[int] | None = None) -> Any:
@@ -131,6 +150,9 @@ def human_like(model: Model, q: Any, q_initial: Any = None, *,
         girdle_weight: γ of the clavicle DOFs (> 0; Santos 1e8).
         initial_share: α in [0, 1].
         elevation_rhythm: k_e, clavicle elevation per humerothoracic elevation [rad/rad].
+        protraction_rhythm: k_p, clavicle protraction per humerothoracic elevation
+            [rad/rad] (default 0: the reference is neutral; the thoracoscapular raises give
+            −0.17, a retraction, see :data:`THORACOSCAPULAR_PROTRACTION_RHYTHM`).
         limit_weight: λ, the weight of the joint-limit penalties (discomfort: 1).
         girdle_limit_weight: λ of the clavicle DOFs' limit penalties (default ``None``: the
             same as ``limit_weight``).
@@ -148,7 +170,8 @@ def human_like(model: Model, q: Any, q_initial: Any = None, *,
     span = model.upper[idx] - model.lower[idx]
     gamma = np.array([girdle_weight if "clavicle" in model.dofs[int(i)].joint
                       else discomfort_region_weight(model, int(i)) for i in idx])
-    reference = _reference(model, q, idx, float(elevation_rhythm))
+    reference = _reference(model, q, idx, float(elevation_rhythm),
+                           float(protraction_rhythm))
     from_reference = ((x - reference) / span) ** 2
     from_initial = ((x - x0) / span) ** 2
     displacement = gamma * ((1.0 - initial_share) * from_reference
@@ -166,4 +189,5 @@ def human_like(model: Model, q: Any, q_initial: Any = None, *,
 
 __all__ = ["HUMAN_LIKE_ELEVATION_RHYTHM", "HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT",
            "HUMAN_LIKE_GIRDLE_WEIGHT", "HUMAN_LIKE_INITIAL_SHARE", "HUMAN_LIKE_LIMIT_WEIGHT",
-           "human_like", "humerothoracic_elevation"]
+           "HUMAN_LIKE_PROTRACTION_RHYTHM", "THORACOSCAPULAR_PROTRACTION_RHYTHM", "human_like",
+           "humerothoracic_elevation"]

@@ -18,8 +18,8 @@ For each captured reach:
    greater-tubercle marker (``"tubercle"``, the issue's wording). The model's
    ``right_shoulder`` is a joint centre, so the centre is the like-for-like reference: the
    tubercle lies 31 mm lateral of the centre in the static trial, and at the start of a reach
-   4–5 cm from it (the upper-arm cluster slides over the humerus), which then shifts the
-   target and biases every angle (docs/validation.md compares both).
+   5.6–5.8 cm from it on ADL001 (the upper-arm cluster slides over the humerus), shifting the
+   target and every compared point (docs/validation.md compares both).
 4. **Prediction.** The model built from sex, stature and mass sits as in
    ``examples/tasks/seated.json`` (:data:`SEATED_JOINTS`); only the reaching arm's DOF group
    is free (``free: [right_arm]``); the target of its index fingertip is the model's
@@ -44,7 +44,7 @@ import re
 import statistics
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -62,6 +62,9 @@ from vitruvian.model import Model, State
 from vitruvian.posture.objectives import OBJECTIVES, _Objective, objective_from_name
 from vitruvian.posture.problem import PostureProblem
 from vitruvian.posture.tasks import Reach
+
+if TYPE_CHECKING:
+    from vitruvian.validation.joint_angles import CapturedAngles
 
 #: The seated posture of ``examples/tasks/seated.json`` (hips and knees at 90°, forearms over
 #: the thighs) [rad, m]; a test keeps the two equal.
@@ -235,6 +238,8 @@ class CapturedReach:
         arm: The captured arm (:class:`ArmPoints`).
         start_frame, end_frame: The frames used (0-based).
         side: The reaching arm.
+        origin: The shoulder reference at the start, lab axes (3,) [m] (None: not known).
+        facing: The lab direction the subject faces.
     """
 
     trial: str
@@ -243,6 +248,8 @@ class CapturedReach:
     start_frame: int
     end_frame: int
     side: Side = "right"
+    origin: np.ndarray | None = None
+    facing: Facing = "+y"
 
 
 def _side_letter(side: Side) -> str:
@@ -316,7 +323,8 @@ def capture_reach(calibration: Any, marker_set: MarkerSet, trial: Any, *, name: 
                     shoulder=body(needed["shoulder"][end]), elbow=body(needed["elbow"][end]),
                     wrist=body(needed["wrist"][end]), fingertip=body(needed["fingertip"][end]))
     return CapturedReach(trial=name, task=task or task_of(name), arm=arm, start_frame=start,
-                         end_frame=end, side=side)
+                         end_frame=end, side=side, origin=np.array(origin, dtype=float),
+                         facing=facing)
 
 
 def _girdle_cluster(marker_set: MarkerSet, side: Side, fallback: str) -> str:
@@ -489,6 +497,11 @@ class TrialErrors:
         included_angle, captured_included_angle: [rad] (:func:`included_angle`).
         swivel, captured_swivel: [rad] (:func:`swivel_angle`).
         target_error: Distance of the predicted fingertip from the target [m].
+        joint_errors: ``{dof: predicted − captured}`` [rad] over the free DOFs, the captured
+            angles by marker IK on the scaled model (:mod:`vitruvian.validation.joint_angles`);
+            empty without it.
+        ik_marker_rms: RMS residual of that IK's arm markers [m] (NaN without it).
+        ik_trunk_error: RMS distance of its trunk markers from the model's [m] (NaN: none).
     """
 
     trial: str
@@ -502,6 +515,9 @@ class TrialErrors:
     swivel: float
     captured_swivel: float
     target_error: float
+    joint_errors: Mapping[str, float] = field(default_factory=dict)
+    ik_marker_rms: float = float("nan")
+    ik_trunk_error: float = float("nan")
 
     @property
     def included_angle_error(self) -> float:
@@ -512,6 +528,13 @@ class TrialErrors:
     def swivel_error(self) -> float:
         """Predicted − captured swivel angle [rad], wrapped into (−π, π]."""
         return _wrap(self.swivel - self.captured_swivel)
+
+    @property
+    def joint_rms(self) -> float:
+        """RMS of the per-DOF joint-angle errors over the free DOFs [rad] (NaN without IK)."""
+        if not self.joint_errors:
+            return float("nan")
+        return float(np.sqrt(np.mean(np.square(list(self.joint_errors.values())))))
 
     def to_dict(self) -> dict[str, Any]:
         """Distances in cm and angles in degrees (keys carry the unit)."""
@@ -525,13 +548,34 @@ class TrialErrors:
                 "included_angle_error_deg": deg(self.included_angle_error),
                 "swivel_deg": deg(self.swivel), "captured_swivel_deg": deg(self.captured_swivel),
                 "swivel_error_deg": deg(self.swivel_error),
-                "target_error_cm": cm(self.target_error)}
+                "target_error_cm": cm(self.target_error),
+                **({f"{dof}_error_deg": deg(v) for dof, v in self.joint_errors.items()}
+                   if self.joint_errors else {}),
+                **({"joint_rms_deg": deg(self.joint_rms),
+                    "ik_marker_rms_mm": round(1000.0 * self.ik_marker_rms, 1),
+                    "ik_trunk_error_mm": round(1000.0 * self.ik_trunk_error, 1)}
+                   if self.joint_errors else {})}
 
 
-def compare_arms(captured: CapturedReach, predicted: ArmPoints, *, model: str) -> TrialErrors:
-    """The metrics of one predicted arm against the captured one."""
+def compare_arms(captured: CapturedReach, predicted: ArmPoints, *, model: str,
+                 angles: CapturedAngles | None = None, q: Any = None,
+                 dof_names: Sequence[str] = ()) -> TrialErrors:
+    """The metrics of one predicted arm against the captured one.
+
+    Args:
+        angles: The captured joint angles of the same trial (marker IK); with ``q`` (the
+            predicted posture (n_dof,) [rad]) and ``dof_names`` (the model's), the per-DOF
+            errors predicted − captured are added.
+    """
     c, p = captured.arm, predicted
     side = captured.side
+    joint_errors: dict[str, float] = {}
+    ik_rms = ik_trunk = float("nan")
+    if angles is not None and q is not None:
+        names = list(dof_names)
+        joint_errors = {dof: _wrap(float(q[names.index(dof)]) - float(value))
+                        for dof, value in zip(angles.dofs, angles.angles, strict=True)}
+        ik_rms, ik_trunk = angles.marker_rms, angles.trunk_error
     return TrialErrors(
         trial=captured.trial, task=captured.task, model=model,
         elbow_error=float(np.linalg.norm(p.elbow - c.elbow)),
@@ -540,7 +584,8 @@ def compare_arms(captured: CapturedReach, predicted: ArmPoints, *, model: str) -
                                             - (c.shoulder - c.shoulder_start))),
         included_angle=p.included_angle(), captured_included_angle=c.included_angle(),
         swivel=p.swivel_angle(side), captured_swivel=c.swivel_angle(side),
-        target_error=float(np.linalg.norm(p.fingertip - c.fingertip)))
+        target_error=float(np.linalg.norm(p.fingertip - c.fingertip)),
+        joint_errors=joint_errors, ik_marker_rms=ik_rms, ik_trunk_error=ik_trunk)
 
 
 def _metric(errors: TrialErrors, metric: str) -> float:
@@ -549,9 +594,30 @@ def _metric(errors: TrialErrors, metric: str) -> float:
     return 100.0 * value if METRICS[metric] == "cm" else abs(float(np.degrees(value)))
 
 
+def _joint_medians(group: Sequence[TrialErrors]) -> dict[str, float]:
+    """Medians of the joint-angle comparison: signed per-DOF errors [deg] (the bias: the
+    sign says which way the model is off), the per-trial RMS over the DOFs [deg], the IK's
+    marker residual [mm]; empty when the trials have no captured joint angles."""
+    if not group or not all(e.joint_errors for e in group):
+        return {}
+    out = {f"{dof}_error_deg": round(statistics.median(
+        float(np.degrees(e.joint_errors[dof])) for e in group), 2)
+        for dof in group[0].joint_errors}
+    out["joint_rms_deg"] = round(statistics.median(
+        float(np.degrees(e.joint_rms)) for e in group), 2)
+    out["ik_marker_rms_mm"] = round(statistics.median(
+        1000.0 * e.ik_marker_rms for e in group), 1)
+    out["ik_trunk_error_mm"] = round(statistics.median(
+        1000.0 * e.ik_trunk_error for e in group), 1)
+    return out
+
+
 def summarise(errors: Sequence[TrialErrors]) -> dict[str, dict[str, dict[str, float]]]:
     """Median of every metric per model and task (and over all trials, ``"all"``): distances
-    [cm], absolute angle errors [deg]; ``n`` the trial count."""
+    [cm], absolute angle errors [deg]; ``n`` the trial count. With captured joint angles also
+    the signed median of each DOF's error ``<dof>_error_deg``, the median per-trial RMS over
+    the DOFs ``joint_rms_deg``, and the IK's residuals (``ik_marker_rms_mm``,
+    ``ik_trunk_error_mm``)."""
     out: dict[str, dict[str, dict[str, float]]] = {}
     for model in dict.fromkeys(e.model for e in errors):
         mine = [e for e in errors if e.model == model]
@@ -561,7 +627,8 @@ def summarise(errors: Sequence[TrialErrors]) -> dict[str, dict[str, dict[str, fl
         out[model] = {task: {"n": float(len(group)),
                              **{f"{metric}_{unit}": round(statistics.median(
                                  _metric(e, metric) for e in group), 2)
-                                for metric, unit in METRICS.items()}}
+                                for metric, unit in METRICS.items()},
+                             **_joint_medians(group)}
                       for task, group in groups.items()}
     return out
 
@@ -576,6 +643,8 @@ class ReachingStudy:
         predicted: ``{model name: [ArmPoints per captured reach]}``.
         errors: One :class:`TrialErrors` per model and trial (model-major order).
         iterations: ``{model name: [solver iterations per trial]}``.
+        captured_angles: The captured joint angles per trial (empty: not compared).
+        predicted_q: ``{model name: [predicted posture (n_dof,) per trial]}`` [rad, m].
     """
 
     subject: Subject
@@ -583,6 +652,8 @@ class ReachingStudy:
     predicted: Mapping[str, tuple[ArmPoints, ...]]
     errors: tuple[TrialErrors, ...]
     iterations: Mapping[str, tuple[int, ...]] = field(default_factory=dict)
+    captured_angles: tuple[CapturedAngles, ...] = ()
+    predicted_q: Mapping[str, tuple[np.ndarray, ...]] = field(default_factory=dict)
 
     def summary(self) -> dict[str, dict[str, dict[str, float]]]:
         """:func:`summarise` of the errors."""
@@ -591,7 +662,9 @@ class ReachingStudy:
 
 def run_reaching_study(subject: Subject, captured: Sequence[CapturedReach],
                        models: Sequence[str | PostureModel] = ("human_like",), *,
-                       seated_joints: Mapping[str, float] | None = None) -> ReachingStudy:
+                       seated_joints: Mapping[str, float] | None = None,
+                       captured_angles: Sequence[CapturedAngles] | None = None
+                       ) -> ReachingStudy:
     """Predict every captured reach with every posture model and compare (module docstring).
 
     Args:
@@ -599,10 +672,14 @@ def run_reaching_study(subject: Subject, captured: Sequence[CapturedReach],
         captured: From :func:`capture_reaches`.
         models: Posture-model specs (:func:`posture_model`).
         seated_joints: The seated start posture (default :data:`SEATED_JOINTS`).
+        captured_angles: The captured joint angles of the trials
+            (:func:`vitruvian.validation.capture_joint_angles`); then the per-DOF errors
+            predicted − captured are reported too.
 
     Raises:
         NotConverged: a prediction did not converge.
-        InputError: a bad model spec, no trials, or two models of the same name.
+        InputError: a bad model spec, no trials, two models of the same name, or captured
+            angles of a trial that was not captured.
     """
     if not captured:
         raise InputError("no captured reaches to predict.")
@@ -610,14 +687,19 @@ def run_reaching_study(subject: Subject, captured: Sequence[CapturedReach],
     names = [m.name for m in parsed]
     if len(set(names)) != len(names):
         raise InputError(f"posture models repeat a name: {names}; give each once.")
+    angles_of = {a.trial: a for a in (captured_angles or ())}
+    unknown = sorted(set(angles_of) - {c.trial for c in captured})
+    if unknown:
+        raise InputError(f"captured joint angles of trials that were not captured: {unknown}.")
     model = subject.model()
     seated = seated_state(model, seated_joints)
+    all_q: dict[str, tuple[np.ndarray, ...]] = {}
     predicted: dict[str, tuple[ArmPoints, ...]] = {}
     iterations: dict[str, tuple[int, ...]] = {}
     errors: list[TrialErrors] = []
     for posture in parsed:
         problems: dict[str, PostureProblem] = {}
-        arms, counts = [], []
+        arms, counts, postures = [], [], []
         for reach in captured:
             if reach.side not in problems:
                 problems[reach.side] = reach_problem(model, posture, seated=seated,
@@ -625,11 +707,16 @@ def run_reaching_study(subject: Subject, captured: Sequence[CapturedReach],
             arm, result = predict_reach(problems[reach.side], seated, reach)
             arms.append(arm)
             counts.append(int(result.iterations))
-            errors.append(compare_arms(reach, arm, model=posture.name))
+            postures.append(np.array(result.state.q, dtype=float))
+            errors.append(compare_arms(reach, arm, model=posture.name,
+                                       angles=angles_of.get(reach.trial), q=result.state.q,
+                                       dof_names=model.dof_names))
         predicted[posture.name] = tuple(arms)
+        all_q[posture.name] = tuple(postures)
         iterations[posture.name] = tuple(counts)
     return ReachingStudy(subject=subject, captured=tuple(captured), predicted=predicted,
-                         errors=tuple(errors), iterations=iterations)
+                         errors=tuple(errors), iterations=iterations,
+                         captured_angles=tuple(captured_angles or ()), predicted_q=all_q)
 
 
 __all__ = ["METRICS", "SEATED_JOINTS", "ArmPoints", "CapturedReach", "PostureModel",

@@ -1,8 +1,10 @@
 """Writing a reaching study: tables (CSV, JSON, markdown) and pictures (PNG).
 
 Files (:func:`write_study`): ``errors.csv`` (one row per posture model and trial),
-``trials.json`` (every trial's captured and predicted arm points and metrics),
-``summary.json`` and ``summary.md`` (medians per model and task), ``arms.png`` (captured and
+``trials.json`` (every trial's captured and predicted arm points and metrics; with captured
+joint angles also the IK's and each model's arm angles),
+``summary.json`` and ``summary.md`` (medians per model and task; with captured joint angles
+also the per-DOF table and the IK residuals per trial), ``arms.png`` (captured and
 predicted arms side by side, side and top views) and ``trials.png`` (the errors over trials).
 """
 
@@ -48,6 +50,52 @@ def summary_table(study: ReachingStudy) -> str:
     return "\n".join(lines)
 
 
+def _short(dof: str) -> str:
+    """A DOF name without its side: ``right_elbow_flexion`` → ``elbow_flexion``."""
+    for prefix in ("right_", "left_"):
+        if dof.startswith(prefix):
+            return dof[len(prefix):]
+    return dof
+
+
+def joint_angle_table(study: ReachingStudy) -> str:
+    """The joint-angle comparison as a markdown table (empty without captured angles): per
+    model and task the median of each free DOF's error predicted − IK [deg] (signed), the
+    median per-trial RMS over the DOFs [deg] and the IK's median arm-marker residual [mm]."""
+    if not study.captured_angles:
+        return ""
+    dofs = study.captured_angles[0].dofs
+    header = ["model", "task", *(f"{_short(d)} (deg)" for d in dofs), "RMS (deg)",
+              "IK markers RMS (mm)"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for model, tasks in study.summary().items():
+        for task, values in tasks.items():
+            if "joint_rms_deg" not in values:
+                continue
+            cells = [model, task, *(f"{values[f'{d}_error_deg']:+.1f}" for d in dofs),
+                     f"{values['joint_rms_deg']:.1f}", f"{values['ik_marker_rms_mm']:.1f}"]
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def ik_table(study: ReachingStudy) -> str:
+    """The captured joint angles' IK per trial as a markdown table (empty without them):
+    arm-marker RMS and largest residual [mm], the trunk markers' distance [mm] (placement
+    check), convergence, and the IK angles [deg]."""
+    if not study.captured_angles:
+        return ""
+    dofs = study.captured_angles[0].dofs
+    header = ["trial", "task", "markers RMS (mm)", "largest (mm)", "trunk (mm)", "converged",
+              *(f"{_short(d)} (deg)" for d in dofs)]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for a in study.captured_angles:
+        cells = [a.trial, a.task, f"{1000 * a.marker_rms:.1f}", f"{1000 * a.marker_max:.1f}",
+                 f"{1000 * a.trunk_error:.1f}", "yes" if a.converged else "no",
+                 *(f"{np.degrees(v):.1f}" for v in a.angles)]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def errors_csv(study: ReachingStudy) -> str:
     """One CSV row per model and trial (the :meth:`TrialErrors.to_dict` columns)."""
     rows = [e.to_dict() for e in study.errors]
@@ -61,15 +109,25 @@ def errors_csv(study: ReachingStudy) -> str:
 def trials_json(study: ReachingStudy) -> dict[str, Any]:
     """Every trial: the captured arm, each model's predicted arm and metrics."""
     by_key = {(e.model, e.trial): e for e in study.errors}
+    angles = {a.trial: a for a in study.captured_angles}
+    dof_names = list(study.subject.model().dof_names) if angles else []
     trials = []
     for k, reach in enumerate(study.captured):
+        joint: dict[str, Any] = {}
+        if reach.trial in angles:
+            captured = angles[reach.trial]
+            joint = {"captured_ik": captured.to_dict(),
+                     "predicted_angles_deg": {
+                         model: {d: round(float(np.degrees(q[k][dof_names.index(d)])), 2)
+                                 for d in captured.dofs}
+                         for model, q in study.predicted_q.items()}}
         trials.append({
             "trial": reach.trial, "task": reach.task, "side": reach.side,
             "start_frame": reach.start_frame, "end_frame": reach.end_frame,
             "captured_m": reach.arm.to_dict(),
             "predicted": {model: {"arm_m": arms[k].to_dict(),
                                   "metrics": by_key[(model, reach.trial)].to_dict()}
-                          for model, arms in study.predicted.items()}})
+                          for model, arms in study.predicted.items()}, **joint})
     subject = study.subject
     return {"subject": {"sex": subject.sex, "stature_m": subject.stature,
                         "body_mass_kg": subject.body_mass},
@@ -156,6 +214,17 @@ STUDY_FILES = ("errors.csv", "trials.json", "summary.json", "summary.md", "arms.
                "trials.png")
 
 
+def summary_markdown(study: ReachingStudy) -> str:
+    """``summary.md``: the summary table; with captured joint angles also the per-DOF table
+    and the IK per trial."""
+    parts = [summary_table(study)]
+    if study.captured_angles:
+        parts += ["Joint angles, predicted − captured by marker IK on the scaled model "
+                  "(medians; signed per DOF):", joint_angle_table(study),
+                  "Marker IK of the captured end postures:", ik_table(study)]
+    return "\n\n".join(parts) + "\n"
+
+
 def write_study(study: ReachingStudy, folder: str | Path, *, pictures: bool = True
                 ) -> list[Path]:
     """Write the study's files (module docstring) into ``folder`` (which must exist).
@@ -173,7 +242,7 @@ def write_study(study: ReachingStudy, folder: str | Path, *, pictures: bool = Tr
                write_text_atomic(folder / "summary.json",
                                  json.dumps({"targets": TARGETS, "medians": summary},
                                             indent=1) + "\n"),
-               write_text_atomic(folder / "summary.md", summary_table(study) + "\n")]
+               write_text_atomic(folder / "summary.md", summary_markdown(study))]
     if pictures:
         written += [plot_arms(study, folder / "arms.png"),
                     plot_trials(study, folder / "trials.png")]
@@ -187,5 +256,6 @@ def meets_targets(study: ReachingStudy, model: str) -> dict[str, bool]:
             for task, values in tasks.items() if task != "all"}
 
 
-__all__ = ["STUDY_FILES", "TARGETS", "errors_csv", "meets_targets", "plot_arms", "plot_trials",
-           "summary_table", "trials_json", "write_study"]
+__all__ = ["STUDY_FILES", "TARGETS", "errors_csv", "ik_table", "joint_angle_table",
+           "meets_targets", "plot_arms", "plot_trials", "summary_markdown", "summary_table",
+           "trials_json", "write_study"]
