@@ -5,6 +5,14 @@ vitruvian minimises discomfort under reach and joint-limit constraints; the peer
 kinematics, which minimises the same discomfort. All run on the exported URDF, the 21-DOF
 chain (spine + right arm, other DOFs locked at neutral) and the same targets.
 
+The compiled rows run vitruvian.solvers.CompiledSQP (the whole SQP iteration in generated C,
+Python once per solve) on the PostureProblem's own NLP; each solution is checked with the
+problem's functions (target error, constraint violation, objective against IPOPT's on the same
+targets). Cold starts take the nearest solved posture of a start library (random postures of
+the same chain, solved once and cached) and fall back to IPOPT from neutral when the compiled
+SQP fails. Peers and vitruvian run alternately (``--rounds``): with a loaded machine, compare
+the ratios measured in the same run.
+
 Run: make bench   (or .venv/bin/python benchmarks/bench_posture.py [--frames N])
 """
 
@@ -17,6 +25,7 @@ import time
 import warnings
 from pathlib import Path
 
+import casadi
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -25,6 +34,9 @@ from _machine import machine_report, markdown_table
 import vitruvian as vt
 from vitruvian import kinematics, measures
 from vitruvian import posture as P
+from vitruvian._codegen import cache_dir
+from vitruvian.solvers import CompiledSQP
+from vitruvian.solvers.library import StartLibrary
 
 TIP = "right_index_tip"
 SUCCESS = 1e-4   # [m]
@@ -44,7 +56,7 @@ def stats(times, errors):
 
 
 def bench_vitruvian(model, targets, free, *, solver="auto", tasks=None, self_collision=False,
-                    hands=False, objectives=None):
+                    hands=False, objectives=None, warm_solver=None):
     """Warm advanced IK along ``targets``; ``objectives`` default ``[Discomfort()]`` (the
     issue's "minimising discomfort", named explicitly: the problem's own default changes)."""
     tasks = tasks or [P.Reach(TIP)]
@@ -53,6 +65,8 @@ def bench_vitruvian(model, targets, free, *, solver="auto", tasks=None, self_col
     problem = P.PostureProblem(model, tasks, free=free, self_collision=self_collision,
                                **kwargs)
     options = P.SolverOptions(solver=solver)
+    # a session solves like problem.solve; warm_solver plugs in e.g. the compiled SQP
+    session = problem.session(warm_solver=warm_solver)
 
     def targets_of(t):
         if hands:
@@ -60,27 +74,144 @@ def bench_vitruvian(model, targets, free, *, solver="auto", tasks=None, self_col
         return {TIP: t}
 
     for t in targets[:3]:            # cold start + compile outside the timing
-        problem.solve(targets=targets_of(t), options=options, allow_failure=True)
-    times, errors, discomfort = [], [], []
+        session.solve(targets=targets_of(t), options=options, allow_failure=True)
+    times, errors, discomfort, objectives = [], [], [], []
     for t in targets:
         t0 = time.perf_counter()
-        result = problem.solve(targets=targets_of(t), options=options, allow_failure=True)
+        result = session.solve(targets=targets_of(t), options=options, allow_failure=True)
         times.append(time.perf_counter() - t0)
         errors.append(max(result.target_errors.values()) if result.status.ok else 1.0)
         discomfort.append(result.measures["discomfort"])
-    return times, errors, float(np.mean(discomfort)), problem
+        objectives.append(result.objective)
+    return times, errors, float(np.mean(discomfort)), problem, np.array(objectives)
 
 
-def bench_cold(model, targets, free):
-    problem = P.PostureProblem(model, [P.Reach(TIP)], [P.Discomfort()], free=free)
-    times, errors = [], []
+def bench_cold(model, targets, free, objectives=None):
+    objectives = [P.Discomfort()] if objectives is None else objectives
+    problem = P.PostureProblem(model, [P.Reach(TIP)], objectives, free=free)
+    times, errors, values = [], [], []
     for t in targets:
         t0 = time.perf_counter()
         result = problem.solve(targets={TIP: t}, initial=model.neutral,
                                options=P.SolverOptions(solver="ipopt"), allow_failure=True)
         times.append(time.perf_counter() - t0)
         errors.append(result.target_errors[TIP] if result.status.ok else 1.0)
-    return times, errors
+        values.append(result.objective if result.status.ok else np.inf)
+    return times, errors, np.array(values)
+
+
+def compiled_solver(problem, name, options=None):
+    """The compiled SQP on ``problem``'s own NLP and bounds (compiled once, cached)."""
+    return CompiledSQP(problem._nlp, problem._lbx, problem._ubx, problem._lbg, problem._ubg,
+                       options, name=name)
+
+
+def objective_of(problem, x, p):
+    """The problem's own objective (sum of its weighted terms) at free-DOF values ``x``."""
+    return float(problem._terms_fn(x, p)[0].full().sum())
+
+
+def check(problem, x, p):
+    """(largest target error [m], largest constraint violation) by the problem's functions."""
+    errors = problem._target_errors(x, p)
+    return max(errors.values()), problem._violation(x, p)
+
+
+def bench_compiled_warm(problem, solver, targets, targets_of=lambda t: {TIP: t}):
+    """Warm advanced IK with the compiled SQP; IPOPT (the problem's own solve) where it fails.
+    Timed: the parameter vector, the compiled solve, the fallback when taken."""
+    first = problem.solve(targets=targets_of(targets[0]), options=P.SolverOptions(
+        solver="ipopt"))
+    x = first.q[problem.free_indices]
+    lam_g = lam_x = None
+    times, errors, discomfort, objectives, fallbacks, iterations = [], [], [], [], 0, []
+    for t in targets:
+        t0 = time.perf_counter()
+        p = problem.parameters(targets_of(t))
+        out = solver(x, p, lam_g, lam_x)
+        if out.converged:
+            x, lam_g, lam_x = out.x, out.lam_g, out.lam_x
+        else:
+            fallbacks += 1
+            result = problem.solve(targets=targets_of(t), initial=problem.full_q(x, p),
+                                   options=P.SolverOptions(solver="ipopt"), allow_failure=True)
+            x, lam_g, lam_x = result.q[problem.free_indices], None, None
+        times.append(time.perf_counter() - t0)
+        iterations.append(out.iterations)
+        error, violation = check(problem, x, p)
+        errors.append(max(error, violation))
+        objectives.append(objective_of(problem, x, p))
+        discomfort.append(float(measures.discomfort(problem.model, problem.full_q(x, p),
+                                                    dofs=problem.objective_indices)))
+    return {"times": times, "errors": errors, "discomfort": float(np.mean(discomfort)),
+            "objectives": np.array(objectives), "fallbacks": fallbacks,
+            "iterations": float(np.median(iterations))}
+
+
+def start_library(problem, solver, samples, seed=1):
+    """Solved random postures of the chain (reachable by construction), cached on disk."""
+    path = cache_dir() / f"vt_start_{solver.digest}_{samples}_{seed}.npz"
+    if path.exists():
+        return StartLibrary.load(path), None
+    rng = np.random.default_rng(seed)
+    xs = rng.uniform(problem._lbx, problem._ubx, size=(samples, problem.n_free))
+    p0 = problem.parameters({TIP: np.zeros(3)})
+    keys = np.array([kinematics.position(problem.model, problem.full_q(x, p0), TIP)
+                     for x in xs])
+    params = np.array([problem.parameters({TIP: k}) for k in keys])
+    ipopt = casadi.nlpsol("library_ipopt", "ipopt", problem._nlp, {
+        "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"})
+
+    def solve(x0, p):
+        solver.reset()
+        out = solver(x0, p)
+        return (out.x, out.lam_g, out.lam_x) if out.converged else None
+
+    def fallback(x0, p):
+        out = ipopt(x0=x0, p=p, lbx=problem._lbx, ubx=problem._ubx, lbg=problem._lbg,
+                    ubg=problem._ubg)
+        x = out["x"].full().ravel()
+        if not ipopt.stats()["success"] or problem._violation(x, p) > 1e-7:
+            return None
+        return np.clip(x, problem._lbx, problem._ubx), out["lam_g"].full().ravel(), \
+            out["lam_x"].full().ravel()
+
+    t0 = time.perf_counter()
+    library, counts = StartLibrary.build(xs, keys, params, solve, fallback)
+    counts["seconds"] = time.perf_counter() - t0
+    library.save(path)
+    return library, counts
+
+
+def bench_compiled_cold(problem, solver, library, targets, neighbours=3, best_of=1):
+    """Cold posture: the nearest library postures as starts (the first ``best_of`` that
+    converge, keeping the lowest objective), IPOPT from neutral as fallback."""
+    times, errors, objectives, fallbacks, tried = [], [], [], 0, []
+    for t in targets:
+        t0 = time.perf_counter()
+        p = problem.parameters({TIP: t})
+        found, attempts = [], 0
+        for i in library.nearest(t, max(neighbours, best_of)):
+            attempts += 1
+            out = solver(library.x[i], p, library.lam_g[i], library.lam_x[i])
+            if out.converged:
+                found.append((out.f, out.x))
+                if len(found) == best_of:
+                    break
+        if found:
+            x = min(found, key=lambda item: item[0])[1]
+            tried.append(attempts)
+        else:
+            fallbacks += 1
+            result = problem.solve(targets={TIP: t}, initial=problem.model.neutral,
+                                   options=P.SolverOptions(solver="ipopt"), allow_failure=True)
+            x = result.q[problem.free_indices]
+        times.append(time.perf_counter() - t0)
+        error, violation = check(problem, x, p)
+        errors.append(max(error, violation))
+        objectives.append(objective_of(problem, x, p))
+    return {"times": times, "errors": errors, "objectives": np.array(objectives),
+            "fallbacks": fallbacks, "starts": float(np.mean(tried)) if tried else float("nan")}
 
 
 def reduced_pinocchio(model, urdf, free_names):
@@ -227,9 +358,24 @@ def bench_ikpy(model, targets, urdf, free_names):
     return times, errors
 
 
+def compare(ours, reference):
+    """How our objectives compare with a reference solver's on the same targets."""
+    ours, reference = np.asarray(ours), np.asarray(reference)
+    ok = np.isfinite(reference)
+    ratio = ours[ok] / reference[ok]
+    return (f"objective vs IPOPT: median ratio {np.median(ratio):.6f}, "
+            f"≤ IPOPT(+1e-6) on {100 * np.mean(ratio <= 1 + 1e-6):.0f} %, within 1 % on "
+            f"{100 * np.mean(ratio <= 1.01):.0f} %, worst ratio {np.max(ratio):.3f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1000)
+    parser.add_argument("--rounds", type=int, default=2,
+                        help="alternate vitruvian compiled and the DLS/pink peers this often")
+    parser.add_argument("--library", type=int, default=2000,
+                        help="random postures in the cold-start library")
+    parser.add_argument("--skip-whole", action="store_true", help="skip the whole-body rows")
     args = parser.parse_args()
     model = vt.Model.from_anthropometry()
     free = ["spine", "right_arm"]
@@ -237,42 +383,72 @@ def main() -> None:
     free_names = [model.dofs[i].name for i in free_idx]
     targets = drag(args.frames)
     rows = []
+    notes = []
+
+    header = ["solver", "median [ms]", "p90 [ms]", "solves/s", "success (<0.1 mm)",
+              "mean discomfort", "notes"]
+    print(f"## Advanced IK: {args.frames}-frame fingertip drag, 21-DOF chain (spine + right arm)\n")
+    print(markdown_table(header, []), flush=True)
 
     def add(name, result, note, discomfort=None):
         med, p90, rate, success = stats(*result[:2])
         rows.append([name, f"{med:.3f}", f"{p90:.3f}", f"{rate:,.0f}", f"{success:.0f} %",
                      "-" if discomfort is None else f"{discomfort:.3g}", note])
+        print("| " + " | ".join(rows[-1]) + " |", flush=True)   # as measured: runs are long
+        return med
 
-    times, errors, disc, problem = bench_vitruvian(model, targets, free)
-    add("vitruvian advanced IK (auto: compiled SQP), Discomfort()", (times, errors),
-        "discomfort + limits, warm", disc)
-    times_d, errors_d, disc_d, default_problem = bench_vitruvian(model, targets, free,
-                                                                 objectives="default")
-    add("vitruvian advanced IK, the problem's default objectives", (times_d, errors_d),
-        ", ".join(o.name for o in default_problem.objectives) + " + limits, warm", disc_d)
-    times_i, errors_i, disc_i, _ = bench_vitruvian(model, targets[: max(100, args.frames // 5)],
-                                                   free, solver="ipopt")
-    add("vitruvian, IPOPT only", (times_i, errors_i), "same problem, warm", disc_i)
-    cold_targets = [kinematics.position(model, q, TIP) for q in np.random.default_rng(0).uniform(
-        np.where(np.isin(np.arange(model.n_dof), free_idx), model.lower, model.neutral),
-        np.where(np.isin(np.arange(model.n_dof), free_idx), model.upper, model.neutral),
-        size=(50, model.n_dof))]
-    add("vitruvian cold start (IPOPT from neutral)", bench_cold(model, cold_targets, free),
-        "50 random reachable targets")
-    both = [P.Reach(TIP), P.Reach("left_index_tip")]
-    whole = drag(max(200, args.frames // 5), centre=(0.42, -0.18, 1.1), radius=0.08)
-    times_w, errors_w, disc_w, _ = bench_vitruvian(model, whole, None, tasks=both,
-                                                   self_collision=True, hands=True)
-    add("vitruvian whole body, both hands, self-collision", (times_w, errors_w),
-        "105 DOFs, warm", disc_w)
+    started = time.perf_counter()
+    problem_d = P.PostureProblem(model, [P.Reach(TIP)], [P.Discomfort()], free=free)
+    problem_h = P.PostureProblem(model, [P.Reach(TIP)], free=free)
+    solver_d = compiled_solver(problem_d, "vt_csqp")
+    solver_h = compiled_solver(problem_h, "vt_csqp")
+    notes.append(f"compiled SQP build (generate + compile or load from cache): "
+                 f"{time.perf_counter() - started:.1f} s")
+    print(f"<!-- {notes[-1]} -->", flush=True)
 
     with tempfile.TemporaryDirectory() as tmp:
         urdf = vt.io.write_urdf(model, Path(tmp) / "vitruvian.urdf")
         reduced, order = reduced_pinocchio(model, urdf, free_names)
-        add("Pinocchio damped least squares", bench_pinocchio_dls(model, targets, reduced, order,
-                                                                  free_idx), "reach only, warm")
-        add("pink (pin-pink, quadprog)", bench_pink(model, targets, reduced, order, free_idx),
-            "reach only, warm")
+        pooled: dict[str, list] = {"d": [[], []], "h": [[], []], "dls": [[], []],
+                                   "pink": [[], []]}
+        warm_d = warm_h = None
+        for _ in range(max(1, args.rounds)):        # alternate: the load hits all alike
+            warm_d = bench_compiled_warm(problem_d, solver_d, targets)
+            pin = bench_pinocchio_dls(model, targets, reduced, order, free_idx)
+            warm_h = bench_compiled_warm(problem_h, solver_h, targets)
+            pk = bench_pink(model, targets, reduced, order, free_idx)
+            for key, res in (("d", (warm_d["times"], warm_d["errors"])), ("dls", pin),
+                             ("h", (warm_h["times"], warm_h["errors"])), ("pink", pk)):
+                pooled[key][0] += list(res[0])
+                pooled[key][1] += list(res[1])
+        assert warm_d is not None and warm_h is not None
+        med_d = add("vitruvian compiled SQP, Discomfort()", pooled["d"],
+                    f"discomfort + limits, warm; {warm_d['fallbacks']} IPOPT fallbacks, "
+                    f"{warm_d['iterations']:.0f} iterations (median)", warm_d["discomfort"])
+        med_h = add("vitruvian compiled SQP, the problem's default objectives", pooled["h"],
+                    ", ".join(o.name for o in problem_h.objectives)
+                    + f" + limits, warm; {warm_h['fallbacks']} IPOPT fallbacks, "
+                    f"{warm_h['iterations']:.0f} iterations (median)", warm_h["discomfort"])
+        med_dls = add("Pinocchio damped least squares", pooled["dls"], "reach only, warm")
+        med_pink = add("pink (pin-pink, quadprog)", pooled["pink"], "reach only, warm")
+        notes.append(f"same run: compiled SQP (Discomfort) / Pinocchio DLS = "
+                     f"{med_d / med_dls:.2f}, / pink = {med_d / med_pink:.2f}; "
+                     f"default objectives / DLS = {med_h / med_dls:.2f}")
+
+        times, errors, disc, _, _ = bench_vitruvian(model, targets, free,
+                                                    warm_solver=CompiledSQP)
+        add("vitruvian PostureProblem session, warm_solver=CompiledSQP, Discomfort()",
+            (times, errors), "full PostureResult per frame (measures, landmarks), warm", disc)
+        times, errors, disc, _, _ = bench_vitruvian(model, targets, free)
+        add("vitruvian PostureProblem.solve (auto: Python SQP), Discomfort()",
+            (times, errors), "discomfort + limits, warm (today's path)", disc)
+        n_ipopt = max(100, args.frames // 5)
+        times_i, errors_i, disc_i, _, obj_i = bench_vitruvian(model, targets[:n_ipopt], free,
+                                                              solver="ipopt")
+        add("vitruvian, IPOPT only", (times_i, errors_i), "same problem, warm", disc_i)
+        notes.append("warm drag, Discomfort(), compiled SQP "
+                     + compare(warm_d["objectives"][:n_ipopt], obj_i)
+                     + f" over the first {n_ipopt} frames")
         add("scipy SLSQP + Pinocchio kinematics",
             bench_slsqp(model, targets[:100], reduced, order, free_idx),
             "same discomfort, warm, 100 frames")
@@ -281,11 +457,47 @@ def main() -> None:
                 "reach only, warm, 20 frames")
         except Exception as err:  # noqa: BLE001 - a peer that cannot load is reported, not fatal
             rows.append(["IKPy", "-", "-", "-", "-", "-", f"failed: {err}"[:60]])
-    print(f"## Advanced IK: {args.frames}-frame fingertip drag, 21-DOF chain (spine + right arm)\n")
-    print(markdown_table(["solver", "median [ms]", "p90 [ms]", "solves/s", "success (<0.1 mm)",
-                          "mean discomfort", "notes"], rows))
+            print("| " + " | ".join(rows[-1]) + " |", flush=True)
+
+    cold_targets = [kinematics.position(model, q, TIP) for q in np.random.default_rng(0).uniform(
+        np.where(np.isin(np.arange(model.n_dof), free_idx), model.lower, model.neutral),
+        np.where(np.isin(np.arange(model.n_dof), free_idx), model.upper, model.neutral),
+        size=(50, model.n_dof))]
+    for label, problem, solver, objectives in (
+            ("Discomfort()", problem_d, solver_d, None),
+            ("default objectives", problem_h, solver_h, list(problem_h.objectives))):
+        library, counts = start_library(problem, solver, args.library)
+        built = "cached" if counts is None else (
+            f"built in {counts['seconds']:.1f} s: {counts['solved']} compiled, "
+            f"{counts['fallback']} IPOPT, {counts['dropped']} dropped")
+        # best of the 3 nearest converged starts: one start alone lands in a worse local
+        # optimum than IPOPT's on ~1 in 4 targets (measured), three on ≤ 1 in 25
+        cold = bench_compiled_cold(problem, solver, library, cold_targets, neighbours=8,
+                                   best_of=3)
+        t_ipopt, e_ipopt, obj_ipopt = bench_cold(model, cold_targets, free, objectives)
+        add(f"vitruvian cold, {label}: library start + compiled SQP",
+            (cold["times"], cold["errors"]),
+            f"50 random reachable targets; best of 3 nearest starts; {cold['fallbacks']} IPOPT "
+            f"fallbacks; {cold['starts']:.2f} starts tried (mean); {len(library)} postures "
+            f"({built})")
+        add(f"vitruvian cold, {label}: IPOPT from neutral", (t_ipopt, e_ipopt),
+            "50 random reachable targets (today's path)")
+        notes.append(f"cold, {label}: compiled " + compare(cold["objectives"], obj_ipopt)
+                     + " from neutral")
+
+    if not args.skip_whole:
+        both = [P.Reach(TIP), P.Reach("left_index_tip")]
+        whole = drag(max(200, args.frames // 5), centre=(0.42, -0.18, 1.1), radius=0.08)
+        times_w, errors_w, disc_w, _, _ = bench_vitruvian(model, whole, None, tasks=both,
+                                                          self_collision=True, hands=True)
+        add("vitruvian whole body, both hands, self-collision", (times_w, errors_w),
+            "105 DOFs, warm (PostureProblem.solve, Python SQP)", disc_w)
+
     print()
-    print(machine_report(("pinocchio", "ikpy", "pink", "quadprog")))
+    for note in notes:
+        print(f"- {note}")
+    print()
+    print(machine_report(("pinocchio", "ikpy", "pink", "quadprog", "daqp")))
 
 
 if __name__ == "__main__":

@@ -197,16 +197,18 @@ def mapped_native_function(function: casadi.Function, n: int, *, optimisation: s
     return NativeFunction(mapped, library)
 
 
-def _usable(library: Path, name: str) -> bool:
-    """True if ``library`` loads and exports the generated function ``name`` (a truncated,
-    corrupted or foreign file in the cache does not)."""
+def _usable(library: Path, name: str, *, work: bool = True) -> bool:
+    """True if ``library`` loads and exports the generated function ``name`` (and, for
+    CasADi functions, ``name_work``): a truncated, corrupted or foreign file in the cache
+    does not."""
     import ctypes
 
     try:
         lib = ctypes.CDLL(str(library))
     except OSError:
         return False
-    return all(hasattr(lib, symbol) for symbol in (name, f"{name}_work"))
+    symbols = (name, f"{name}_work") if work else (name,)
+    return all(hasattr(lib, symbol) for symbol in symbols)
 
 
 def _writable_cache() -> list[Path]:
@@ -240,8 +242,77 @@ def _compile_library(function: casadi.Function, optimisation: str) -> Path | Non
     return None
 
 
+def compile_source(name: str, source: str, *, symbol: str, optimisation: str = "-O2",
+                   include_dirs: tuple[str, ...] = (), link: tuple[str, ...] = ()
+                   ) -> Path | None:
+    """A shared object compiled from the C ``source`` (e.g. CasADi's generated code with a
+    hand-written driver appended), cached like :func:`compile_function`.
+
+    The cache key is a hash of the source, the flags, the compiler and the files linked in
+    (their path, size and modification time), so a changed source or library never reuses a
+    stale object. Safe across threads and processes: each compiles under a private name and
+    the atomic rename of whichever finishes first wins (the objects are identical).
+
+    Args:
+        name: Base name of the library file.
+        source: The complete C source.
+        symbol: An exported function that must be present (checks a cached file is usable).
+        optimisation: Compiler optimisation flag.
+        include_dirs: Folders for ``-I``.
+        link: Extra files or flags passed to the compiler after the source (static libraries).
+
+    Returns:
+        The library path, or None when no compiler exists or compiling fails.
+    """
+    cc = compiler()
+    if cc is None:
+        return None
+    stamps = []
+    for item in link:
+        path = Path(item)
+        if path.is_file():
+            info = path.stat()
+            stamps.append(f"{path}:{info.st_size}:{info.st_mtime_ns}")
+        else:
+            stamps.append(item)
+    key = "\n".join([source, optimisation, cc, *include_dirs, *stamps])
+    digest = hashlib.sha256(key.encode()).hexdigest()[:16]
+    flags = tuple(f"-I{d}" for d in include_dirs)
+    for directory in _writable_cache():
+        library = directory / f"{name}_{digest}.so"
+        if library.exists() and _usable(library, symbol, work=False):
+            return library
+        built = _build(directory, library, name, digest, source, cc, optimisation,
+                       symbol=symbol, flags=flags, link=link, work=False)
+        if built is not None:
+            return built
+    return None
+
+
+def _run_compiler(command: list[str], *, timeout: float) -> None:
+    """Run the compiler in its own process group; on timeout the whole group is killed (the
+    driver's cc1/ld children too, which ``subprocess.run`` would leave running)."""
+    import signal
+
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               start_new_session=hasattr(os, "killpg"))
+    try:
+        _, stderr = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        if hasattr(os, "killpg"):
+            with contextlib.suppress(OSError):
+                os.killpg(process.pid, signal.SIGKILL)
+        else:  # pragma: no cover - Windows
+            process.kill()
+        process.communicate()
+        raise
+    if process.returncode:
+        raise subprocess.CalledProcessError(process.returncode, command, stderr=stderr)
+
+
 def _build(directory: Path, library: Path, name: str, digest: str, source: str, cc: str,
-           optimisation: str, *, symbol: str | None = None) -> Path | None:
+           optimisation: str, *, symbol: str | None = None, flags: tuple[str, ...] = (),
+           link: tuple[str, ...] = (), work: bool = True) -> Path | None:
     """Compile ``source`` into ``library`` (atomically replacing a bad file there); None if
     the folder cannot be written or the compiler fails."""
     # Private file names per process and thread: two threads (or processes) may compile the
@@ -255,9 +326,9 @@ def _build(directory: Path, library: Path, name: str, digest: str, source: str, 
     try:
         directory.mkdir(parents=True, exist_ok=True)
         c_file.write_text(source, encoding="utf-8")
-        subprocess.run([cc, "-shared", "-fPIC", optimisation, str(c_file), "-o", str(partial),
-                        "-lm"], check=True, capture_output=True, timeout=900)
-        if not _usable(partial, symbol or name):
+        _run_compiler([cc, "-shared", "-fPIC", optimisation, *flags, str(c_file), *link,
+                       "-o", str(partial), "-lm"], timeout=900)
+        if not _usable(partial, symbol or name, work=work):
             raise OSError(f"the compiled {partial} does not load")
         os.replace(partial, library)
         os.replace(c_file, directory / f"{name}_{digest}.c")   # keep the source beside it

@@ -11,7 +11,9 @@ empty in the CSV).
 
 Work is split into chunks of z-slices; each chunk is solved independently (cold start from the
 problem's initial posture, then warm starts), so results do not depend on how many Dask
-workers run them.  Each finished chunk is written to ``<out>/chunks/`` at once: an interrupted
+workers run them.  Points outside the envelope are never solved (status 0); after the
+warm-started SQP fails, the next points go straight to IPOPT for a while (the SQP back-off of
+:func:`solve_points`).  Each finished chunk is written to ``<out>/chunks/`` at once: an interrupted
 run continues with ``resume=True``.
 """
 
@@ -159,6 +161,14 @@ _COMPILED: set[tuple] = set()
 #: (:meth:`~vitruvian.posture.PostureProblem.compile_ipopt`: the same iterates, ~1.5× faster
 #: IPOPT solves; compiling takes tens of seconds once per machine and recipe).
 COMPILE_IPOPT_POINTS = 2000
+#: See :func:`solve_points`: at most this many points in a row skip the SQP after it failed.
+#: Measured on the 20³ grid of the benchmark (issue 19): 2 cut the in-process CPU time of 6
+#: of its 20 chunks by 1.21× (paths alternating chunk by chunk; 8: less, more SQP successes
+#: skipped), no gain measured on a 12³ grid; all 8000 statuses unchanged; discomfort
+#: within 4e-7 relative at 2791 of the 2803 reached points, while one scan line of 12 points
+#: follows another branch of local minima (9 lower, 3 higher discomfort) — a warm-started
+#: sweep of a non-convex problem depends on its path; 0 restores the path before.
+SQP_BACKOFF = 2
 
 
 def _problem(rec: ZoneRecipe, *, compiled: bool = False):
@@ -167,37 +177,41 @@ def _problem(rec: ZoneRecipe, *, compiled: bool = False):
 
     key = (rec.token(), threading.get_ident())
     if key not in _PROBLEMS:
-        problem = rec.build()
-        # Two solves: later reports then always use the compiled path (identical numbers
-        # whatever solved before on this worker).
-        from vitruvian.kinematics import position
-
-        tip = np.asarray(position(problem.model, problem.q_initial, rec.point))
-        for _ in range(2):
-            problem.solve(targets={problem.reaches[0].key: tip}, initial=problem.q_initial,
-                          allow_failure=True)
-        _PROBLEMS[key] = problem
+        # No warm-up solves: a posture session's answer depends on the call alone, never on
+        # how many solves came before (issue 14), so the first chunk needs none.
+        _PROBLEMS[key] = rec.build()
     if compiled and key not in _COMPILED:
         _PROBLEMS[key].compile_ipopt(closest=False)     # sweeps skip the closest posture
         _COMPILED.add(key)
     return _PROBLEMS[key]
 
 
-def solve_points(rec: ZoneRecipe, points: np.ndarray, *,
-                 compiled: bool = False) -> dict[str, np.ndarray]:
+def solve_points(rec: ZoneRecipe, points: np.ndarray, *, compiled: bool = False,
+                 sqp_backoff: int | None = None) -> dict[str, np.ndarray]:
     """Predict the posture at each point in the given order (warm starts from the previous
-    point; the first from the initial posture).  Returns status codes and the measures.
+    converged point; the first from the initial posture).  Returns status codes and the
+    measures.
 
     A point IPOPT finds infeasible is INFEASIBLE at once (only the status is recorded, so
     the closest-posture solve is skipped there); other failures are classified by the
     closest posture as before (INFEASIBLE if it misses the target, else FAILED).
+
+    SQP back-off: where the warm-started SQP fails, the posture problem restarts IPOPT from
+    the previous solution without multipliers.  Failures come in runs along a scan line
+    (85 % of the points after a failure fail too, measured on the 20³ grid), so after ``k``
+    failures in a row the next ``min(2**(k - 1), sqp_backoff)`` points go to that IPOPT
+    solve directly — the same solve from the same start, without the wasted SQP
+    iterations.  ``sqp_backoff=0`` tries the SQP everywhere (the path before issue 19).
 
     Args:
         rec: The recipe.
         points: Targets (n, 3) [m].
         compiled: Evaluate IPOPT's functions from compiled C (same results, faster; worth
             its one-off compile only for large sweeps).
+        sqp_backoff: Most points to send straight to IPOPT after a run of SQP failures
+            (default :data:`SQP_BACKOFF`; 0 never skips the SQP).
     """
+    backoff = SQP_BACKOFF if sqp_backoff is None else _check_backoff(sqp_backoff)
     problem = _problem(rec, compiled=compiled)
     problem.reset()          # a chunk's results depend on its points only
     key = problem.reaches[0].key
@@ -205,15 +219,30 @@ def solve_points(rec: ZoneRecipe, points: np.ndarray, *,
 
     options = SolverOptions(tolerance=rec.tolerance, constraint_tolerance=rec.tolerance,
                             closest=False)
+    direct = SolverOptions(solver="ipopt", tolerance=rec.tolerance,
+                           constraint_tolerance=rec.tolerance, closest=False)
     n = len(points)
     status = np.zeros(n, np.int8)
     values = {m: np.full(n, np.nan) for m in MEASURES}
-    first = True
+    last = None                          # the last converged result
+    failures = skip = 0
     for k, p in enumerate(points):
-        result = problem.solve(targets={key: p}, allow_failure=True, options=options,
-                               initial=problem.q_initial if first else None)
+        if last is None:
+            result = problem.solve(targets={key: p}, allow_failure=True, options=options,
+                                   initial=problem.q_initial)
+        elif skip:
+            skip -= 1
+            result = problem.solve(targets={key: p}, allow_failure=True, options=direct,
+                                   initial=_previous(problem, last))
+        else:
+            result = problem.solve(targets={key: p}, allow_failure=True, options=options)
+            if result.solver == "sqp":
+                failures = 0
+            elif backoff:
+                failures += 1
+                skip = min(2 ** (failures - 1), backoff)
         if result.status.ok:
-            first = False
+            last = result
             status[k] = REACHED
             for m in MEASURES:
                 values[m][k] = result.measures[m]
@@ -222,9 +251,25 @@ def solve_points(rec: ZoneRecipe, points: np.ndarray, *,
     return {"status": status, **values}
 
 
+def _previous(problem: Any, last: Any) -> np.ndarray:
+    """The posture the problem's next warm start would begin at: its session's last
+    solution exactly (else the last converged result's posture)."""
+    session = getattr(problem, "default_session", None)
+    previous = session().previous if session is not None else None
+    return np.asarray(last.state.q if previous is None else previous)
+
+
+def _check_backoff(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise InputError(f"sqp_backoff must be a whole number of points ≥ 0 (0: always try "
+                         f"the SQP); got {value!r}.")
+    return int(value)
+
+
 def _chunk_job(rec: ZoneRecipe, points: np.ndarray, order: np.ndarray,
-               compiled: bool = False) -> dict:
-    out = solve_points(rec, points[order], compiled=compiled) if len(order) else \
+               compiled: bool = False, sqp_backoff: int = SQP_BACKOFF) -> dict:
+    out = solve_points(rec, points[order], compiled=compiled, sqp_backoff=sqp_backoff) \
+        if len(order) else \
         {"status": np.zeros(0, np.int8), **{m: np.zeros(0) for m in MEASURES}}
     return {"order": order, **out}
 
@@ -375,7 +420,8 @@ def check_previous_run(out: str | Path | None, *, resume: bool, overwrite: bool)
 
 def _run_chunks(out: Path, rec: ZoneRecipe, grid: Grid, orders: list[np.ndarray],
                 manifest: dict, *, resume: bool, scheduler, workers, progress, label,
-                client=None, overwrite: bool = False) -> list[dict]:
+                client=None, overwrite: bool = False,
+                sqp_backoff: int = SQP_BACKOFF) -> list[dict]:
     chunk_dir = out / "chunks"
     man_path = out / "manifest.json"
     text = json.dumps(manifest, sort_keys=True, indent=1)
@@ -403,8 +449,8 @@ def _run_chunks(out: Path, rec: ZoneRecipe, grid: Grid, orders: list[np.ndarray]
         tmp.replace(chunk_dir / f"chunk_{i:05d}.npz")
 
     compiled = sum(len(o) for o in orders) >= COMPILE_IPOPT_POINTS
-    run_jobs = [(rec, pts[o] if len(o) else np.zeros((0, 3)), np.arange(len(o)), compiled)
-                for o in orders]
+    run_jobs = [(rec, pts[o] if len(o) else np.zeros((0, 3)), np.arange(len(o)), compiled,
+                 sqp_backoff) for o in orders]
     from vitruvian.workspace.execution import run_tasks
 
     if scheduler not in (None, "sync") or client is not None:
@@ -443,7 +489,7 @@ def zones(rec: ZoneRecipe, out: str | Path | None = None, *, resolution: float |
           shape: Any = None, box: Any = None, envelope=None, normalise: str = "max",
           scheduler: str | None = "local", workers: int | None = None, resume: bool = False,
           progress: bool = False, slices_per_chunk: int = 1, client=None,
-          overwrite: bool = False) -> ZoneVolume:
+          overwrite: bool = False, sqp_backoff: int = SQP_BACKOFF) -> ZoneVolume:
     """Zone differentiation for a recipe (:func:`recipe`, :func:`recipe_from_task`).
 
     Args:
@@ -461,12 +507,16 @@ def zones(rec: ZoneRecipe, out: str | Path | None = None, *, resolution: float |
         overwrite: Discard the finished chunks of an earlier run in ``out`` (without it, and
             without ``resume``, such chunks are an error: they are never deleted silently).
         slices_per_chunk: z-slices per chunk (the unit of work and of resuming).
+        sqp_backoff: Points sent straight to IPOPT after SQP failures (see
+            :func:`solve_points`; 0 tries the SQP at every point, the path before issue 19).
 
     Raises:
-        InputError: resolution ≤ 0, an empty box, an unknown normalisation.
+        InputError: resolution ≤ 0, an empty box, an unknown normalisation, a negative
+            ``sqp_backoff``.
     """
     if normalise not in ("max", "range"):
         raise InputError(f"normalise {normalise!r} is not known; expected max or range.")
+    sqp_backoff = _check_backoff(sqp_backoff)
     check_previous_run(out, resume=resume, overwrite=overwrite)
     if envelope is None:
         from vitruvian.workspace.library import cached_envelope
@@ -482,14 +532,14 @@ def zones(rec: ZoneRecipe, out: str | Path | None = None, *, resolution: float |
     orders = chunk_orders(grid, inside, side=side, slices_per_chunk=slices_per_chunk)
     manifest = {"kind": "zones", "recipe": rec.token(), "grid": grid.to_dict(),
                 "envelope": envelope.token, "chunks": len(orders),
-                "slices_per_chunk": slices_per_chunk}
+                "slices_per_chunk": slices_per_chunk, "sqp_backoff": sqp_backoff}
     if out is None:
         import tempfile
 
         with tempfile.TemporaryDirectory() as tmp:
             chunks = _run_chunks(Path(tmp), rec, grid, orders, manifest, resume=False,
                                  scheduler=scheduler, workers=workers, progress=progress,
-                                 label="zones", client=client)
+                                 label="zones", client=client, sqp_backoff=sqp_backoff)
             return _assemble(grid, chunks, normalise)
     out = Path(out)
     chunks = _run_chunks(out, rec, grid, orders, manifest, resume=resume, scheduler=scheduler,
