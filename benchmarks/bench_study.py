@@ -53,7 +53,7 @@ def main() -> None:
     if args.manikins is not None:
         from dataclasses import replace
 
-        from vitruvian.anthropometry.family import Family
+        from vitruvian.study.family import Family
 
         family = list(study.family)
         # an even spread over the family (it lists percentiles, then boundary, then sampled)

@@ -33,6 +33,13 @@ def test_rotations_against_scipy() -> None:
                                    atol=1e-14)
 
 
+def test_rotation_vectors_against_scipy() -> None:
+    for theta in ([0.3, -1.1, 2.4], [0.0, 0.0, np.pi], [1e-9, 0.0, 0.0]):
+        np.testing.assert_allclose(geometry.matrix_from_rotation_vector(theta),
+                                   Rotation.from_rotvec(theta).as_matrix(), atol=1e-14)
+    np.testing.assert_array_equal(geometry.matrix_from_rotation_vector([0, 0, 0]), np.eye(3))
+
+
 def test_perpendicular_basis_is_right_handed() -> None:
     for d in ([0, 0, 1], [1, 0, 0], [0.3, -2, 0.5]):
         p1, p2 = geometry.perpendicular_basis(d)

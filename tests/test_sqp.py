@@ -98,3 +98,29 @@ def test_motion_fallback_equals_daqp(full_body, monkeypatch: pytest.MonkeyPatch)
     with_quadprog = solve()
     assert calls[0] > 0
     assert with_quadprog == pytest.approx(with_daqp, rel=2e-3)
+
+
+def test_compiled_solver_option_gives_the_python_sqp_postures(full_body) -> None:
+    """``SolverOptions(solver="compiled")`` runs the warm solves in the generated-C SQP
+    (vitruvian.solvers) and lands on the same postures as the Python SQP."""
+    from vitruvian import solvers
+    from vitruvian.posture import Discomfort
+
+    if not solvers.available():
+        pytest.skip("needs a C compiler and CasADi's DAQP")
+    targets = [(0.35, -0.35, 1.15), (0.37, -0.33, 1.16), (0.39, -0.30, 1.17)]
+
+    def drag(solver: str) -> list:
+        problem = PostureProblem(full_body, [Reach("right_index_tip")], [Discomfort()],
+                                 free=["right_arm"])
+        out = [problem.solve(targets={"right_index_tip": targets[0]})]
+        for target in targets[1:]:
+            out.append(problem.solve(targets={"right_index_tip": target},
+                                     options=SolverOptions(solver=solver)))
+        return out
+
+    python, compiled = drag("auto"), drag("compiled")
+    for a, b in zip(python[1:], compiled[1:], strict=True):
+        assert a.solver == "sqp" and b.solver == "compiled SQP", (a.solver, b.solver)
+        assert b.status.ok and b.target_errors["right_index_tip"] < 1e-7
+        np.testing.assert_allclose(a.q, b.q, atol=1e-5)

@@ -13,14 +13,25 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-from vitruvian import anthropometry, errors, geometry, io, kinematics, measures, model, posture
+from vitruvian import (
+    anthropometry,
+    errors,
+    geometry,
+    io,
+    kinematics,
+    measures,
+    model,
+    posture,
+    render,
+    tasks,
+)
 from vitruvian.model import Model, State
 from vitruvian.status import Status
 
 # Subpackages loaded on first use (``vt.muscles``, ``vt.skin`` ...): some of them need optional
 # dependencies, and ``import vitruvian`` stays light.
 _LAZY = ("dynamics", "environment", "ergonomics", "mocap", "motion", "muscles", "physiology",
-         "skin", "study", "tissue", "validation", "viewer", "workspace")
+         "skin", "solvers", "study", "tissue", "validation", "viewer", "workspace")
 
 
 def __getattr__(name: str) -> Any:
@@ -49,8 +60,11 @@ __all__ = [
     "muscles",
     "physiology",
     "posture",
+    "render",
     "skin",
+    "solvers",
     "study",
+    "tasks",
     "tissue",
     "validation",
     "viewer",

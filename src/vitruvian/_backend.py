@@ -8,12 +8,32 @@ the only places that know the difference.
 from __future__ import annotations
 
 import math
+import threading
 from typing import Any
 
 import casadi
 import numpy as np
 
 _SYMBOLIC_TYPES = (casadi.SX, casadi.MX, casadi.DM)
+
+#: Held while CasADi expressions are built (problems, derivatives, solvers). CasADi releases
+#: Python's GIL inside its calls and its symbolic graph is not thread-safe: two threads
+#: building problems at once abort the process (seen in a two-thread zone sweep). Evaluating
+#: built functions needs no lock.
+SYMBOLIC_LOCK = threading.RLock()
+
+
+def holds_symbolic_lock(method: Any) -> Any:
+    """Decorate a function that builds CasADi expressions or solvers: it runs under
+    :data:`SYMBOLIC_LOCK`."""
+    import functools
+
+    @functools.wraps(method)
+    def locked(*args: Any, **kwargs: Any) -> Any:
+        with SYMBOLIC_LOCK:
+            return method(*args, **kwargs)
+
+    return locked
 
 
 def is_symbolic(value: Any) -> bool:

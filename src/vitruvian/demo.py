@@ -27,7 +27,7 @@ TASK = "workplaces/car_console_reach.yaml"
 def main(out_dir: str | Path = "out") -> None:
     from rich.console import Console
 
-    from vitruvian.cli.model_commands import _summary
+    from vitruvian.cli.model_commands import print_model_summary
     from vitruvian.environment import MeshObstacle
     from vitruvian.posture.render import posture_picture
     from vitruvian.posture.taskfile import load_task
@@ -35,7 +35,7 @@ def main(out_dir: str | Path = "out") -> None:
     console = Console()
     out = Path(out_dir)
     model = vt.Model.from_anthropometry()
-    _summary(model)
+    print_model_summary(model)
     written = [vt.io.save_model(model, out / "model.json"), vt.io.write_urdf(model,
                                                                           out / "vitruvian.urdf")]
 

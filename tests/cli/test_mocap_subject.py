@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from vitruvian.cli import app
 from vitruvian.io.model_file import load_model
-from vitruvian.motion.files import read_motion
+from vitruvian.io.motion_file import read_motion
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "mocap_adl"
 STATIC = DATA / "ADL001_static_cut.csv.gz"

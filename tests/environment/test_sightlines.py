@@ -141,7 +141,7 @@ def test_bad_wheel_and_sight_line_inputs_are_refused():
 def test_generated_workplaces_read_back_in_their_units(tmp_path):
     import importlib.util
 
-    from vitruvian.environment.mesh import read_mesh
+    from vitruvian.io.mesh_files import read_mesh
 
     spec = importlib.util.spec_from_file_location(
         "make_workplaces", ROOT / "examples" / "workplaces" / "make_workplaces.py")

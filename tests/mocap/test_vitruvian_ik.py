@@ -156,9 +156,9 @@ def test_ue_adl_reach_after_scaling(reach):
 
 
 def test_motion_file_is_read_by_the_viewer_and_exporters(reach, tmp_path):
+    from vitruvian.io.bvh import to_bvh
     from vitruvian.io.model_file import write_json
-    from vitruvian.motion.bvh import to_bvh
-    from vitruvian.motion.files import read_motion
+    from vitruvian.io.motion_file import read_motion
 
     subject, trial, result = reach
     data = motion_dict(subject.model, result, name="fr1")

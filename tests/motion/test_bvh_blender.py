@@ -17,9 +17,9 @@ from typer.testing import CliRunner
 import vitruvian as vt
 from vitruvian.cli import app
 from vitruvian.errors import InputError
+from vitruvian.io.bvh import euler_angles, euler_matrix, to_bvh
 from vitruvian.kinematics import Kinematics
 from vitruvian.motion import read_motion
-from vitruvian.motion.bvh import euler_angles, euler_matrix, to_bvh
 
 ROOT = Path(__file__).resolve().parents[2]
 TASK = ROOT / "examples" / "motion" / "reach_21dof.yaml"

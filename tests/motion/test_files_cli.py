@@ -10,8 +10,8 @@ from typer.testing import CliRunner
 
 from vitruvian.cli import app
 from vitruvian.errors import InputError
+from vitruvian.io.bvh import to_bvh
 from vitruvian.motion import MotionProblem, read_motion, write_motion
-from vitruvian.motion.bvh import to_bvh
 from vitruvian.posture import Reach
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "motion"

@@ -62,3 +62,73 @@ def test_mapped_native_function_equals_the_point_function():
         r0, r1 = point(X[:, k], A[:, k])
         np.testing.assert_allclose(out0[:, k], np.ravel(r0.full()), rtol=1e-14)
         np.testing.assert_allclose(out1[:, 3 * k:3 * k + 3], r1.full(), rtol=1e-14)
+
+
+# ---------------------------------------------------------------------------- sessions
+def _arm_reach(arm3):
+    from vitruvian.motion import At
+
+    problem = MotionProblem(arm3, [At(Reach("tip"), time=1.0)], [JointDisplacement()],
+                            free=["arm"], initial=np.zeros(3), time_steps=11, control_points=7)
+    goal = Kinematics(arm3, np.array([0.8, 0.5, -0.9])).position("tip")
+    return problem, {"tip": goal}
+
+
+def test_the_same_solve_gives_the_same_motion_whatever_came_before(arm3):
+    problem, targets = _arm_reach(arm3)
+    session = problem.session()
+    first = session.solve(targets=targets)
+    other = {"tip": Kinematics(arm3, np.array([-0.4, 0.9, -0.3])).position("tip")}
+    session.solve(targets=other)
+    again = session.solve(targets=targets)
+    np.testing.assert_array_equal(first.q, again.q)
+    assert first.iterations == again.iterations
+    # the problem's own solve (the thread's default session) agrees with a fresh session
+    np.testing.assert_array_equal(problem.solve(targets=targets).q, first.q)
+    assert session.last is not None
+    session.reset()
+    assert session.last is None
+
+
+def test_a_warm_start_starts_from_the_sessions_last_motion(arm3):
+    problem, targets = _arm_reach(arm3)
+    session = problem.session()
+    cold = session.solve(targets=targets)
+    warm = session.solve(targets=targets, warm_start=True)
+    assert warm.status.ok and warm.iterations < cold.iterations
+    assert warm.objective == pytest.approx(cold.objective, rel=1e-3)
+
+
+def test_one_session_in_two_threads_is_a_clear_error(arm3):
+    import threading
+
+    from vitruvian.errors import ProblemError
+
+    problem, targets = _arm_reach(arm3)
+    session = problem.session()
+    inside, release = threading.Event(), threading.Event()
+    solve = session._solve
+
+    def slow_solve(*args):
+        inside.set()
+        release.wait(30)
+        return solve(*args)
+
+    session._solve = slow_solve
+    results = []
+    worker = threading.Thread(target=lambda: results.append(session.solve(targets=targets)))
+    worker.start()
+    assert inside.wait(30)
+    try:
+        with pytest.raises(ProblemError, match="one thread at a time"):
+            session.solve(targets=targets)
+    finally:
+        release.set()
+        worker.join(60)
+    assert results and results[0].status.ok
+    # default sessions are per thread: another thread gets its own
+    seen = []
+    thread = threading.Thread(target=lambda: seen.append(problem.default_session()))
+    thread.start()
+    thread.join()
+    assert seen[0] is not problem.default_session()

@@ -155,9 +155,9 @@ def test_bad_series_files(tmp_path, csv_text, message):
 def test_unreadable_and_malformed_files(tmp_path):
     with pytest.raises(InputError, match="cannot read"):
         ph.load_profile(tmp_path / "missing.yaml")
-    with pytest.raises(InputError, match=r"not valid YAML: line 2"):
+    with pytest.raises(InputError, match=r"not valid YAML: .*line 2"):
         ph.load_profile(_write(tmp_path, "person: {sex: male\nphases: [}\n"))
-    with pytest.raises(InputError, match=r"not valid JSON: line 1"):
+    with pytest.raises(InputError, match=r"not valid JSON: .*line 1"):
         ph.load_profile(_write(tmp_path, '{"person": ', "p.json"))
     with pytest.raises(InputError, match="expected a mapping"):
         ph.load_profile(_write(tmp_path, "- 1\n- 2\n"))

@@ -261,7 +261,7 @@ def test_without_a_c_compiler_the_fast_path_falls_back_to_the_casadi_vm(full_bod
     problem = P.PostureProblem(full_body, [P.Reach(TIP)], free=["spine", "right_arm"])
     first = problem.solve(targets={TIP: (0.45, -0.25, 1.15)})
     second = problem.solve(targets={TIP: (0.46, -0.25, 1.15)})
-    sqp = problem._solvers["sqp:True"]
+    sqp = problem.default_session()._warm_strategy(P.SolverOptions())
     assert not sqp.compiled                      # the VM path, same answers
     assert first.status.ok and second.status.ok and second.solver == "sqp"
     assert second.target_errors[TIP] < 1e-8

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import vitruvian as vt
+from vitruvian.render import write_png
 from vitruvian.skin import render_posture
-from vitruvian.skin.render import write_png
 from vitruvian.skin.scene import scene_meshes
 
 PIL = pytest.importorskip("PIL.Image")
@@ -45,17 +45,24 @@ def test_scene_draws_targets_and_obstacles(male50):
     task = {"targets": [{"point": "right_index_tip", "position": [0.5, -0.3, 1.2]}],
             "obstacles": [{"type": "box", "center": [0.6, 0.0, 0.7], "size": [0.3, 0.6, 0.05]},
                           {"type": "sphere", "center": [0.5, 0.4, 1.4], "radius": 0.1},
-                          {"type": "capsule", "start": [0.4, -0.6, 0.2], "end": [0.4, -0.6, 0.8],
+                          {"type": "capsule", "a": [0.4, -0.6, 0.2], "b": [0.4, -0.6, 0.8],
                            "radius": 0.05},
-                          {"type": "plane", "point": [0.8, 0, 0.5], "normal": [1, 0, 0]},
-                          {"type": "cone"}]}
-    assert len(scene_meshes(task)) == 5           # unknown types are ignored
+                          {"type": "plane", "point": [0.8, 0, 0.5], "normal": [1, 0, 0]}]}
+    assert len(scene_meshes(task)) == 5           # the target and the four obstacles
     picture = render_posture(model, model.neutral, skin=skin, view="front", width=320,
                              height=240, scene=task)
     img = picture.pixels.astype(int)
     red = (img[:, :, 0] > 150) & (img[:, :, 1] < 90) & (img[:, :, 2] < 90)
     blue = (img[:, :, 2] > img[:, :, 0] + 40)
     assert red.sum() > 3 and blue.sum() > 100
+
+
+def test_scene_refuses_an_unknown_obstacle_kind():
+    """Scenes are read by the one task-file reader: an unknown kind is an error, not skipped."""
+    from vitruvian.errors import InputError
+
+    with pytest.raises(InputError, match=r"obstacles\[0\]\.type.*'cone'"):
+        scene_meshes({"obstacles": [{"type": "cone"}]})
 
 
 def test_png_writer_round_trips(tmp_path):

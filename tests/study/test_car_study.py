@@ -8,9 +8,9 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
-from vitruvian.anthropometry.family import Family
 from vitruvian.data import example_path
 from vitruvian.study import load_study, run_study
+from vitruvian.study.family import Family
 
 
 def test_the_car_study_runs_for_the_smallest_woman_and_the_largest_man(tmp_path):

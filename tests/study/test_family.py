@@ -11,7 +11,8 @@ import pytest
 from scipy.stats import chi2
 
 import vitruvian as vt
-from vitruvian.anthropometry.family import (
+from vitruvian.errors import InputError
+from vitruvian.study.family import (
     ANSUR_STATISTICS,
     DIMENSIONS,
     Family,
@@ -23,7 +24,6 @@ from vitruvian.anthropometry.family import (
     percentile_manikins,
     sample_population,
 )
-from vitruvian.errors import InputError
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "family" / "ansur_ii_four_dimensions.csv"
 

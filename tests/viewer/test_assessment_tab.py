@@ -26,8 +26,8 @@ from vitruvian.viewer.body import SKIN_RGB, BodyView, capsule_body  # noqa: E402
 
 
 class _Stage:
-    """What the tab uses of a ViewerApp: its server, model, avatar, posture and layers (a
-    real viser server and avatar; no IK session)."""
+    """What the tab uses of a ViewerApp (``viewer.controls.LayerHost``): its server, model,
+    avatar, posture and layers (a real viser server and avatar; no IK session)."""
 
     def __init__(self, model):
         import viser
@@ -37,7 +37,7 @@ class _Stage:
         self.shown_q = np.array(model.neutral)
         self.body = BodyView(self.server, model, self.shown_q, mesh=capsule_body(model))
         self.layers = {}
-        self._closing = False
+        self.closing = False
 
     def add_layer(self, name, layer):
         self.layers[name] = layer
@@ -53,7 +53,7 @@ class _Stage:
             layer.update(self.model, self.shown_q)
 
     def close(self):
-        self._closing = True
+        self.closing = True
         self.server.stop()
 
 
@@ -123,13 +123,13 @@ def test_the_tab_follows_the_posture_and_scores_only_on_change(stage, model):
         tab._colour_changed()
         colour = tab.region_colour("right_upper_arm")
         assert colour is not None and colour[0] > colour[1]       # upper arm 4+ of 6: warm
-        handle = next(h for h, _, region in stage.body._handles
-                      if region == "right_upper_arm")
+        assert stage.body.region_colour("right_upper_arm") == colour
         stage.pose(stage.shown_q)                    # the avatar re-poses: colours stay
-        assert tuple(handle.color) == colour
+        assert stage.body.region_colour("right_upper_arm") == colour
         tab.colour.value = COLOUR_MODES[0]
         tab._colour_changed()
         assert tab.region_colour("right_upper_arm") is None
+        assert stage.body.region_colour("right_upper_arm") != colour    # its own again
     finally:
         tab.close()
 
@@ -160,8 +160,7 @@ def test_in_the_browser_the_numbers_change_as_a_hot_point_is_dragged(app, browse
         ergo._colour_changed()
         upper = ergo.region_colour("right_upper_arm")
         assert upper is not None
-        handle = next(h for h, _, region in app.body._handles if region == "right_upper_arm")
-        assert tuple(handle.color) == upper
+        assert app.body.region_colour("right_upper_arm") == upper
         time.sleep(1.5)                              # let the WebGL frame settle
         SHOTS.mkdir(parents=True, exist_ok=True)
         tab.page.screenshot(path=str(SHOTS / "ergonomics-tab.png"))

@@ -188,7 +188,7 @@ def uplot_data(tab: Tab, handle) -> list[list[float | None]]:
 
 def avatar_fingertip(app) -> np.ndarray:
     """The fingertip of the posture the avatar was last sent (the bone poses' posture)."""
-    return np.asarray(landmark_positions(app.model, app.body._q)[KEY], float)
+    return np.asarray(landmark_positions(app.model, app.body.q)[KEY], float)
 
 
 def test_a_motion_plays_back_with_the_torque_plotted_live(app, page, motion_json):
@@ -260,7 +260,7 @@ def test_a_motion_plays_back_with_the_torque_plotted_live(app, page, motion_json
         # moving a hot point hands the avatar back to IK
         home(app)
         assert not player.active
-        wait_for(lambda: np.allclose(app.body._q, app.session.q), what="avatar back on IK")
+        wait_for(lambda: np.allclose(app.body.q, app.session.q), what="avatar back on IK")
         assert tab.errors == []
     finally:
         if app.player is not None:

@@ -262,7 +262,7 @@ def test_bad_motion_files_are_refused_with_the_reason(tmp_path, motion_file):
 
 
 def test_a_motion_task_file_is_a_task_for_the_viewer():
-    from vitruvian.viewer.app import posture_task_data
+    from vitruvian.viewer.session import posture_task_data
 
     data = {"human": {"sex": "female", "percentile": 5},
             "targets": [{"point": "right_index_tip", "position": [0.4, -0.2, 1.1]}],
@@ -278,10 +278,10 @@ def test_a_motion_task_file_is_a_task_for_the_viewer():
         posture_task_data({**data, "time_steps": "many"}, "task file 'x.yaml'")
     from pathlib import Path
 
-    from vitruvian.viewer.app import _task_data
+    from vitruvian.viewer.session import task_data
 
     example = Path(__file__).resolve().parents[2] / "examples" / "motion" / "reach_21dof.yaml"
-    loaded, base = _task_data(example)                 # `vitruvian serve MOTION_TASK`
+    loaded, base = task_data(example)                 # `vitruvian serve MOTION_TASK`
     assert "time_steps" not in loaded and base == example.parent
 
 

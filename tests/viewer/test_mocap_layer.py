@@ -76,15 +76,16 @@ def test_layer_follows_the_player(server, captured):
     assert layer.j == 3
     measured, virtual, segments = tracks.geometry(3)
     # viser keeps the points in float16 (about 0.1 mm at these distances)
-    np.testing.assert_allclose(layer._handles["measured"].points, measured, atol=5e-4)
-    np.testing.assert_allclose(layer._handles["virtual"].points, virtual, atol=5e-4)
-    np.testing.assert_allclose(layer._handles["errors"].points, segments, atol=5e-4)
+    drawn = layer.shown()
+    np.testing.assert_allclose(drawn["measured"], measured, atol=5e-4)
+    np.testing.assert_allclose(drawn["virtual"], virtual, atol=5e-4)
+    np.testing.assert_allclose(drawn["errors"], segments, atol=5e-4)
     player.seek(result.times[2])                  # one marker fewer: the cloud is rebuilt
-    assert len(layer._handles["measured"].points) == len(result.names) - 1
+    assert len(layer.shown()["measured"]) == len(result.names) - 1
     np.testing.assert_allclose(shown[-1], result.q[2], atol=1e-12)
     layer.set_visible(False)
-    assert not layer._handles
+    assert layer.shown() == {}
     layer.set_visible(True)
-    assert set(layer._handles) == {"measured", "virtual", "errors"}
+    assert set(layer.shown()) == {"measured", "virtual", "errors"}
     layer.remove()
     player.close()

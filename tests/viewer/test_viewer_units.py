@@ -1,5 +1,5 @@
-"""Viewer pieces without a browser: the capsule fallback body, quaternions, standard IK,
-the latest-wins IK loop, bad edits and the serve command's help."""
+"""Viewer pieces without a browser: the capsule fallback body, the quaternions sent to viser,
+standard IK, the latest-wins IK loop, bad edits and the serve command's help."""
 
 from __future__ import annotations
 
@@ -9,9 +9,10 @@ import pytest
 pytest.importorskip("viser", reason="the viewer needs viser (vitruvian[viewer])")
 
 import vitruvian as vt  # noqa: E402
+from vitruvian.geometry import quaternion_from_matrix  # noqa: E402
 from vitruvian.kinematics import landmark_positions  # noqa: E402
 from vitruvian.viewer import IKSession, capsule_body, standard_ik  # noqa: E402
-from vitruvian.viewer.body import quaternions, segment_discomfort  # noqa: E402
+from vitruvian.viewer.body import segment_discomfort  # noqa: E402
 
 TASK = {"human": {"sex": "female", "percentile": 50}, "free": ["spine", "right_arm"],
         "targets": [{"point": "right_index_tip", "position": [0.40, -0.30, 1.10]}]}
@@ -22,7 +23,7 @@ def model():
     return vt.Model.from_anthropometry()
 
 
-def test_quaternions_round_trip_rotation_matrices():
+def test_the_bone_quaternions_mean_the_same_rotations_to_viser():
     import viser.transforms as tf
 
     rng = np.random.default_rng(3)
@@ -30,7 +31,7 @@ def test_quaternions_round_trip_rotation_matrices():
         wxyz = rng.normal(size=4)
         wxyz /= np.linalg.norm(wxyz)
         R = tf.SO3(wxyz).as_matrix()
-        back = tf.SO3(quaternions(R)).as_matrix()
+        back = tf.SO3(quaternion_from_matrix(R)).as_matrix()
         np.testing.assert_allclose(back, R, atol=1e-9)
 
 

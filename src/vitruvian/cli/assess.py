@@ -170,7 +170,8 @@ def _task_with_body(path: Path, sex: str | None, percentile: float | None,
             not path.is_file():
         return None
     from vitruvian.cli.options import override_human
-    from vitruvian.ergonomics.assess import _MOTION_TASK_KEYS, predict_task
+    from vitruvian.ergonomics.assess import predict_task
+    from vitruvian.io.taskfile import task_kind
     from vitruvian.posture.taskfile import read_task_data
 
     data = read_task_data(path)
@@ -180,7 +181,7 @@ def _task_with_body(path: Path, sex: str | None, percentile: float | None,
     body = override_human(data, sex=sex, percentile=percentile, stature=stature, mass=mass,
                           model_file=model_file)
     return predict_task(path, data=data, model=body, note="body from the body options",
-                        motion=bool(_MOTION_TASK_KEYS & set(data)))
+                        motion=task_kind(data) == "motion")
 
 
 def _print_tables(result: Any) -> None:

@@ -22,9 +22,9 @@ _FORMATS = {".c3d": "C3D", ".trc": "TRC", ".csv": "Vicon Nexus CSV", ".mot": "Op
 
 
 def _format_of(path: Path) -> str:
-    from vitruvian.io.markers import _suffix
+    from vitruvian.io.markers import format_suffix
 
-    return _FORMATS.get(_suffix(path), "?")
+    return _FORMATS.get(format_suffix(path), "?")
 
 
 def _up_of(T_world_lab: np.ndarray) -> str:

@@ -217,7 +217,7 @@ def ik_command(
     the joint limits, starting from the previous frame. The motion file has
     frames with t, joints (rad), landmarks (m), markers, virtual_markers and
     marker_errors (m); 'vitruvian serve --motion' plays it with the markers,
-    'vitruvian export gltf --motion' and vitruvian.motion.bvh.write_bvh read it.
+    'vitruvian export gltf --motion' and vitruvian.io.bvh.write_bvh read it.
 
     \b
     Examples:

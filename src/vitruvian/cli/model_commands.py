@@ -13,7 +13,9 @@ from vitruvian.cli.options import Mass, ModelFile, Percentile, Sex, Stature, bui
 from vitruvian.model import Model
 
 
-def _summary(model: Model) -> None:
+def print_model_summary(model: Model) -> None:
+    """Print the model's body, DOF count and segments as rich tables (used by `vitruvian model`
+    and the demo)."""
     from rich.console import Console
     from rich.table import Table
 
@@ -73,7 +75,7 @@ def model_command(
     if as_json:
         typer.echo(json.dumps(model_to_dict(model), indent=2))
     else:
-        _summary(model)
+        print_model_summary(model)
 
 
 def landmarks_command(

@@ -43,7 +43,7 @@ def motion_command(
 
     from vitruvian.cli.options import override_human
     from vitruvian.io.atomic import atomic_path, check_outputs
-    from vitruvian.motion.files import write_motion
+    from vitruvian.io.motion_file import write_motion
     from vitruvian.motion.taskfile import parse_motion_task
     from vitruvian.posture.taskfile import read_task_data, resolve_path
 
@@ -61,7 +61,7 @@ def motion_command(
     result = problem.solve(allow_failure=True)
     with contextlib.ExitStack() as stack:     # all the files, or none
         if bvh is not None:
-            from vitruvian.motion.bvh import write_bvh
+            from vitruvian.io.bvh import write_bvh
 
             write_bvh(stack.enter_context(atomic_path(bvh)), loaded.model, result.times,
                       result.q)

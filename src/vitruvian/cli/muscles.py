@@ -19,11 +19,10 @@ muscles_app = typer.Typer(help="Muscle paths, moment arms and muscle forces "
 
 def _read_json(path: Path, what: str) -> object:
     from vitruvian.io.atomic import read_text_file
+    from vitruvian.io.taskfile import parse_text
 
-    try:
-        return json.loads(read_text_file(path, what=what))
-    except json.JSONDecodeError as err:
-        raise InputError(f"{what} {str(path)!r} is not valid JSON: {err}") from err
+    return parse_text(read_text_file(path, what=what), source=f"{what} {str(path)!r}",
+                      json_format=True)
 
 
 @muscles_app.command("forces")

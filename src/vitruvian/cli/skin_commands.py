@@ -62,8 +62,8 @@ def render_command(
     """
     from vitruvian.io import read_posture
     from vitruvian.io.atomic import atomic_path, check_outputs
+    from vitruvian.render.raster import STYLES, VIEWS
     from vitruvian.skin import render_posture
-    from vitruvian.skin.render import STYLES, VIEWS
 
     _check_choice("--view", view, VIEWS)
     _check_choice("--style", style, STYLES)
@@ -124,7 +124,7 @@ def export_gltf(
         sex != "male"
     model = None
     if motion is not None and not body_given:
-        from vitruvian.motion.files import read_motion as read_motion_file
+        from vitruvian.io.motion_file import read_motion as read_motion_file
 
         try:                      # a 'vitruvian motion' file records its body: use it
             model = read_motion_file(motion).model()
@@ -147,7 +147,7 @@ def _export_mesh(fmt: str, path: Path, posture: Path | None, skinning: str, scal
     from vitruvian.io import read_posture
     from vitruvian.io.atomic import check_outputs
     from vitruvian.io.mesh_files import write_obj, write_stl
-    from vitruvian.skin.render import vertex_normals
+    from vitruvian.render.raster import vertex_normals
 
     _check_choice("--skinning", skinning, ("dqs", "lbs"))
     if not (math.isfinite(scale) and 1e-6 <= scale <= 1e6):

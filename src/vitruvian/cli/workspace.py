@@ -118,17 +118,15 @@ def reach_command(
 def _environment_obstacles(path: Path) -> list:
     """The obstacles of a task, motion or zone file (its ``obstacles`` list, meshes read
     relative to the file)."""
-    from pydantic import TypeAdapter, ValidationError
-
     from vitruvian.errors import InputError
-    from vitruvian.io.atomic import read_data_file
-    from vitruvian.posture.taskfile import ObstacleSpec, build_obstacles, format_validation
+    from vitruvian.io.taskfile import read_data, read_obstacles
+    from vitruvian.posture.taskfile import build_obstacles
 
     where = f"--environment {str(path)!r}"
     if path.suffix.lower() in (".stl", ".obj", ".ply", ".glb", ".gltf"):
         raise InputError(f"{where} is a mesh; give a task file that places it, e.g. "
                          "'obstacles: [{type: mesh, file: cockpit.stl, units: mm}]'.")
-    data = read_data_file(path, what="environment file")
+    data = read_data(path, what="environment file")
     if isinstance(data, dict) and data.get("seat") is not None:
         raise InputError(f"{where} seats the manikin ('seat:'); 'reach' computes the envelope "
                          "of the standing or the built-in seated body at the origin, so the "
@@ -138,10 +136,7 @@ def _environment_obstacles(path: Path) -> list:
     if not isinstance(data, dict) or not data.get("obstacles"):
         raise InputError(f"{where}: expected a task file with an 'obstacles' list (sphere, "
                          "capsule, box, plane or mesh).")
-    try:
-        specs = TypeAdapter(list[ObstacleSpec]).validate_python(data["obstacles"])
-    except ValidationError as err:
-        raise InputError(format_validation(err, f"{where}: obstacles")) from err
+    specs = read_obstacles(data["obstacles"], where=where)
     return build_obstacles(specs, path.parent, where)
 
 

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vitruvian.errors import ProblemError, UnknownNameError
+from vitruvian.geometry import as_vector3
 from vitruvian.model import Model
-from vitruvian.posture.tasks import _vector3
 
 
 @dataclass(frozen=True)
@@ -36,7 +36,7 @@ class PointMass:
             raise ProblemError(f"load mass at {self.point!r} must be a positive number [kg]; "
                                f"got {self.mass!r}.")
         if self.offset is not None:
-            object.__setattr__(self, "offset", _vector3(self.offset, f"offset of {self.point!r}"))
+            object.__setattr__(self, "offset", as_vector3(self.offset, f"offset of {self.point!r}"))
 
 
 @dataclass(frozen=True)
@@ -49,9 +49,9 @@ class Force:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "force",
-                           _vector3(self.force, f"force at {self.point!r}", unit="N"))
+                           as_vector3(self.force, f"force at {self.point!r}", unit="N"))
         if self.offset is not None:
-            object.__setattr__(self, "offset", _vector3(self.offset, f"offset of {self.point!r}"))
+            object.__setattr__(self, "offset", as_vector3(self.offset, f"offset of {self.point!r}"))
 
 
 @dataclass(frozen=True)
@@ -62,7 +62,7 @@ class Moment:
     moment: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "moment", _vector3(self.moment, f"moment on {self.segment!r}",
+        object.__setattr__(self, "moment", as_vector3(self.moment, f"moment on {self.segment!r}",
                                                           unit="N·m"))
 
 

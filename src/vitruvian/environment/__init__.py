@@ -7,7 +7,8 @@ Each module imports its optional dependencies itself (``trimesh`` and ``coal`` f
 
 from __future__ import annotations
 
-from vitruvian.environment.mesh import MeshObstacle, placement_matrix, read_mesh
-from vitruvian.environment.shapes import obstacle_triangles
+from vitruvian.io.mesh_files import placement_matrix, read_mesh
+from vitruvian.render.shapes import obstacle_triangles
+from vitruvian.tasks.mesh import MeshObstacle
 
 __all__ = ["MeshObstacle", "obstacle_triangles", "placement_matrix", "read_mesh"]

@@ -47,13 +47,14 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from vitruvian.errors import MissingDependency, NotConverged, ProblemError
+from vitruvian.geometry import as_vector3, rotation_y
 from vitruvian.kinematics import Kinematics
 from vitruvian.model import Model
 from vitruvian.posture.objectives import Discomfort
 from vitruvian.posture.problem import PostureProblem
 from vitruvian.posture.result import PostureResult, SolverOptions
 from vitruvian.posture.spheres import BodySphere, body_spheres
-from vitruvian.posture.tasks import Orientation, PlaneObstacle, Reach, _vector3
+from vitruvian.tasks import Orientation, PlaneObstacle, Reach, Task
 
 #: DEFAULT preferred knee included angle [rad] used to choose the seat-track position when the
 #: heels go on a heel point (a project choice: the middle of the range in which the solve
@@ -97,8 +98,8 @@ class OrientedBoxObstacle:
     type: str = field(default="oriented_box", init=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _vector3(self.center, "oriented box center"))
-        object.__setattr__(self, "size", _vector3(self.size, "oriented box size"))
+        object.__setattr__(self, "center", as_vector3(self.center, "oriented box center"))
+        object.__setattr__(self, "size", as_vector3(self.size, "oriented box size"))
         if min(self.size) <= 0:
             raise ProblemError(f"oriented box size must be positive [m]; got {self.size}.")
         R = np.asarray(self.axes, dtype=float)
@@ -140,11 +141,6 @@ class OrientedBoxObstacle:
 def _vec3(value: Any) -> tuple[float, float, float]:
     x, y, z = (float(v) for v in value)
     return (x, y, z)
-
-
-def _rot_y(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 # ---------------------------------------------------------------------- the seat
@@ -225,7 +221,7 @@ class Seat:
     track_position: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "h_point", _vector3(self.h_point, "seat h_point"))
+        object.__setattr__(self, "h_point", as_vector3(self.h_point, "seat h_point"))
         _angle(self.cushion_angle, "seat cushion_angle", -10.0, 40.0)
         _angle(self.back_angle, "seat back_angle", -10.0, 60.0)
         _length(self.h_point_rise, "seat h_point_rise", 0.02, 0.30)
@@ -238,7 +234,7 @@ class Seat:
         _length(self.floor_height, "seat floor_height", -5.0, 5.0)
         for name in ("heel_point", "left_heel_point"):
             if getattr(self, name) is not None:
-                object.__setattr__(self, name, _vector3(getattr(self, name), f"seat {name}"))
+                object.__setattr__(self, name, as_vector3(getattr(self, name), f"seat {name}"))
         if self.pedal_angle is not None:
             _angle(self.pedal_angle, "seat pedal_angle", -10.0, 85.0)
         object.__setattr__(self, "track_fore_aft", _travel(self.track_fore_aft,
@@ -323,7 +319,7 @@ class Seat:
 
     def cushion(self) -> OrientedBoxObstacle:
         """The cushion as an oriented box below its depressed surface."""
-        R = _rot_y(-self.cushion_angle)            # local x along the cushion line, z = normal
+        R = rotation_y(-self.cushion_angle)            # local x along the cushion line, z = normal
         centre = (self.bight + self.cushion_direction * self.cushion_length / 2
                   - self.cushion_normal * self.thickness / 2)
         return OrientedBoxObstacle(tuple(centre), tuple(map(tuple, R)),
@@ -331,7 +327,7 @@ class Seat:
 
     def backrest(self) -> OrientedBoxObstacle:
         """The backrest as an oriented box behind its depressed surface."""
-        R = _rot_y(-self.back_angle)                # local z up the back line, x = normal
+        R = rotation_y(-self.back_angle)                # local z up the back line, x = normal
         start = self.bight - self.back_normal * self.thickness / 2
         centre = start + self.back_direction * (self.back_height / 2)
         return OrientedBoxObstacle(tuple(centre), tuple(map(tuple, R)),
@@ -383,7 +379,7 @@ def _leg_geometry(model: Model, side: str) -> tuple[float, float, np.ndarray, np
 def _ankle_from_heel(heel: np.ndarray, heel_to_ankle: np.ndarray, foot_angle: float
                      ) -> np.ndarray:
     """The ankle of a foot whose sole rises ``foot_angle`` [rad] from the heel."""
-    return heel + _rot_y(-foot_angle) @ heel_to_ankle
+    return heel + rotation_y(-foot_angle) @ heel_to_ankle
 
 
 def place_in_seat(model: Model, seat: Seat, *,
@@ -408,7 +404,7 @@ def place_in_seat(model: Model, seat: Seat, *,
     _, _, left_hip, left_foot = _leg_geometry(model, "left")
     # hip → ankle distance at the preferred knee angle (law of cosines)
     reach = math.sqrt(thigh ** 2 + shank ** 2 - 2 * thigh * shank * math.cos(knee_angle))
-    thigh_line = _rot_y(-THIGH_MARGIN) @ seat.cushion_direction
+    thigh_line = rotation_y(-THIGH_MARGIN) @ seat.cushion_direction
     if seat.track_position is None:
         dz = float(np.clip(0.0, *seat.track_vertical))
         if seat.heel_point is None and seat.track_vertical != (0.0, 0.0):
@@ -497,7 +493,7 @@ def _initial(model: Model, placement: SeatPlacement, q0: np.ndarray | None) -> n
     return np.clip(q, model.lower, model.upper)
 
 
-def seated_problem(model: Model, seat: Seat, *, tasks: Sequence[Reach | Orientation] = (),
+def seated_problem(model: Model, seat: Seat, *, tasks: Sequence[Task] = (),
                    objectives: Sequence[Any] = (Discomfort(),),
                    free: Sequence[str] | None = None, fixed: Mapping[str, float] | None = None,
                    initial: Any = None, obstacles: Sequence[Any] = (),

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 
 from vitruvian.errors import ProblemError
+from vitruvian.geometry import as_vector3, perpendicular_basis
 from vitruvian.model import Model
-from vitruvian.posture.tasks import _vector3
 
 #: DEFAULT half-angle of the cone around a sight line [rad] (1°: a 17 mm disc at 1 m).
 CONE_HALF_ANGLE = math.radians(1.0)
@@ -55,7 +55,7 @@ def first_hits(origins: Any, directions: Any, mesh: Any, *, chunk: int = 2_000_0
     Args:
         origins: Ray origins (k, 3) or (3,) [m].
         directions: Ray directions (k, 3), any length (normalised here).
-        mesh: A trimesh, a :class:`~vitruvian.environment.mesh.MeshObstacle` or
+        mesh: A trimesh, a :class:`~vitruvian.tasks.mesh.MeshObstacle` or
             ``(vertices, faces)``.
         chunk: Ray–triangle pairs evaluated at once (memory bound).
 
@@ -98,8 +98,6 @@ def eye_point(model: Model, q: Any) -> np.ndarray:
 def cone_directions(direction: Any, half_angle: float, n: int) -> np.ndarray:
     """``n`` unit directions spread evenly over a cone around ``direction`` (the first is the
     axis): a Vogel (sunflower) spiral on the cone's disc."""
-    from vitruvian.posture.tasks import perpendicular_basis
-
     axis = np.asarray(direction, dtype=float)
     axis = axis / np.linalg.norm(axis)
     e1, e2 = perpendicular_basis(axis)
@@ -154,7 +152,7 @@ def sight_lines(eye: Any, targets: Mapping[str, Any], mesh: Any, *,
     Returns:
         ``{name: SightLine}``.
     """
-    origin = np.array(_vector3(eye, "eye point"))
+    origin = np.array(as_vector3(eye, "eye point"))
     if not 0.0 <= cone_half_angle <= math.radians(10.0):
         raise ProblemError(f"cone_half_angle {cone_half_angle!r} rad is outside 0–10° "
                            f"(0–0.1745 rad).")
@@ -162,7 +160,7 @@ def sight_lines(eye: Any, targets: Mapping[str, Any], mesh: Any, *,
         raise ProblemError(f"rays {rays!r} is outside 1–2000.")
     out = {}
     for name, target in targets.items():
-        p = np.array(_vector3(target, f"sight-line target {name!r}"))
+        p = np.array(as_vector3(target, f"sight-line target {name!r}"))
         line = p - origin
         distance = float(np.linalg.norm(line))
         if distance < 1e-6:

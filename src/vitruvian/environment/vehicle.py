@@ -30,8 +30,8 @@ import numpy as np
 
 from vitruvian.environment.seating import Seat, import_trimesh
 from vitruvian.errors import ProblemError
+from vitruvian.geometry import as_vector3, rotation_y
 from vitruvian.model import Model
-from vitruvian.posture.tasks import _vector3
 
 Vec3 = tuple[float, float, float]
 #: DEFAULT dashboard top above the floor [m] (the instrument hood rises 0.06 m above it).
@@ -49,7 +49,7 @@ class SteeringWheel:
     grip: float = 0.016
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "centre", _vector3(self.centre, "steering wheel centre"))
+        object.__setattr__(self, "centre", as_vector3(self.centre, "steering wheel centre"))
         if not 0.2 <= self.diameter <= 0.6:
             raise ProblemError(f"steering wheel diameter {self.diameter!r} m is outside "
                                f"0.2–0.6 m. Were millimetres given?")
@@ -118,9 +118,9 @@ class VehicleLayout:
     cushion_length: float = 0.38
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "sgrp", _vector3(self.sgrp, "vehicle sgrp"))
+        object.__setattr__(self, "sgrp", as_vector3(self.sgrp, "vehicle sgrp"))
         object.__setattr__(self, "console_control",
-                           _vector3(self.console_control, "vehicle console_control"))
+                           as_vector3(self.console_control, "vehicle console_control"))
         for name, lo, hi in (("h30", 0.05, 1.0), ("l53", 0.3, 1.5)):
             value = getattr(self, name)
             if not lo <= value <= hi:
@@ -172,14 +172,10 @@ class VehicleLayout:
             T[:3, 3] = centre
             parts.append(trimesh.creation.box(extents=size, transform=T))
 
-        def rot_y(angle: float) -> np.ndarray:
-            c, s = math.cos(angle), math.sin(angle)
-            return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
         front = ahp[0] + 0.30                                     # toe board foot
         # floor pan and toe board (inclined 45° up towards the firewall)
         box((x0 + 0.25, 0.0, floor - 0.02), (front - x0 + 0.9, 1.5, 0.04))
-        box((front + 0.10, 0.0, floor + 0.14), (0.04, 1.5, 0.42), rot_y(math.radians(45.0)))
+        box((front + 0.10, 0.0, floor + 0.14), (0.04, 1.5, 0.42), rotation_y(math.radians(45.0)))
         # dashboard, instrument hood and the cross-car beam under it
         dash_x = self.dash_x
         box((dash_x + 0.15, 0.0, floor + DASH_TOP - 0.13), (0.30, 1.46, 0.26))
@@ -202,9 +198,9 @@ class VehicleLayout:
         u = np.array([math.cos(self.pedal_angle), 0.0, math.sin(self.pedal_angle)])
         pad = ahp + 0.17 * u + 0.012 * np.array([math.sin(self.pedal_angle), 0.0,
                                       -math.cos(self.pedal_angle)])
-        box(tuple(pad), (0.20, 0.07, 0.01), rot_y(-self.pedal_angle))
+        box(tuple(pad), (0.20, 0.07, 0.01), rotation_y(-self.pedal_angle))
         brake = ahp + np.array([0.0, 0.17, 0.0]) + 0.22 * u + np.array([0.0, 0.0, 0.03])
-        box(tuple(brake), (0.06, 0.10, 0.08), rot_y(-self.pedal_angle))
+        box(tuple(brake), (0.06, 0.10, 0.08), rotation_y(-self.pedal_angle))
         return trimesh.util.concatenate(parts)
 
     def wheel_mesh(self) -> Any:

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from vitruvian.errors import InputError, LimitError, ProblemError
+from vitruvian.io.taskfile import task_kind
 from vitruvian.model import Model, State
 
 #: The methods :func:`assess` knows, in report order.
@@ -860,8 +861,6 @@ class LoadedInput:
         return self.q.ndim == 2
 
 
-_MOTION_TASK_KEYS = {"duration", "time_steps", "control_points", "path", "dynamics"}
-
 
 def load_input(path: str | Path, *, model: Model | None = None,
                build_model: Callable[[], Model] | None = None) -> LoadedInput:
@@ -916,7 +915,7 @@ def load_input(path: str | Path, *, model: Model | None = None,
         return LoadedInput(kind=kind, model=m, q=np.array(state.q), source=path,
                            notes=notes)
     if "targets" in data or "human" in data:
-        return predict_task(path, motion=bool(_MOTION_TASK_KEYS & set(data)))
+        return predict_task(path, motion=task_kind(data) == "motion")
     raise InputError(f"input file {str(path)!r} is not a posture file ('joints'), a posture "
                      f"result, a task file ('targets') or a motion file ('frames').")
 
@@ -990,7 +989,7 @@ def _task_load_kg(dynamics: Any) -> float | None:
 
 def _load_motion_file(path: Path, data: dict[str, Any], body: Callable[[], Model]
                       ) -> LoadedInput:
-    from vitruvian.motion.files import read_motion
+    from vitruvian.io.motion_file import read_motion
 
     motion = read_motion(path)
     recorded = motion.model()

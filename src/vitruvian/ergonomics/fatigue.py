@@ -443,7 +443,7 @@ def fatigue_from_torques(times: Any, tau: Any, dof_names: Sequence[str], *,
 
 def fatigue_from_motion(motion: Any, **kwargs: Any) -> FatigueHistory:
     """:func:`fatigue_from_torques` of a motion (:class:`vitruvian.motion.MotionResult` or the
-    :class:`~vitruvian.motion.files.MotionData` of a motion file: ``times``, ``tau`` and
+    :class:`~vitruvian.io.motion_file.MotionData` of a motion file: ``times``, ``tau`` and
     ``dof_names``)."""
     tau = getattr(motion, "tau", None)
     names = getattr(motion, "dof_names", None)

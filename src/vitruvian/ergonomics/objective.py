@@ -44,8 +44,8 @@ import numpy as np
 from vitruvian import _backend as B
 from vitruvian.errors import ProblemError
 from vitruvian.kinematics import Kinematics
+from vitruvian.measures import Measure
 from vitruvian.model import Model
-from vitruvian.posture.objectives import _Objective
 
 _DEG = 180.0 / math.pi
 
@@ -302,7 +302,7 @@ def rula_surrogate(model: Model, q: Any, bands: RulaBands = RulaBands()) -> Any:
 
 
 @dataclass(frozen=True)
-class RulaSurrogate(_Objective):
+class RulaSurrogate(Measure):
     """Posture-prediction objective: the smooth RULA surrogate (:func:`rula_surrogate`).
 
     Combine it with a small joint-displacement or discomfort term to break ties on the

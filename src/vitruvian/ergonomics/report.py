@@ -2,7 +2,7 @@
 
 The page loads nothing from the network: CSS is inline, plots are inline SVG (matplotlib) and
 the shaded body pictures are base64 PNGs from the project's software rasteriser
-(:mod:`vitruvian.skin.render`). It shows the body (sex, stature, mass), the inputs, a summary
+(:mod:`vitruvian.render`). It shows the body (sex, stature, mass), the inputs, a summary
 per method with its action level, the body coloured by part score (green → yellow → orange →
 red, the colour bands CATIA/DELMIA and the RULA worksheets use), the part-score tables of both
 sides, the thresholds each method used, and for a motion the time history of every score on
@@ -224,7 +224,7 @@ def skin_picture_png(model: Model, q: np.ndarray,
                      colours: Mapping[str, tuple[float, float, float]], *,
                      view: str = "iso", width: int = 480, height: int = 560) -> bytes:
     """The shaded skin, each vertex in the colour of its main segment (PNG bytes)."""
-    from vitruvian.skin.render import render_meshes, skin_scene_mesh, write_png
+    from vitruvian.render.raster import render_meshes, skin_scene_mesh, write_png
     from vitruvian.skin.skin import build_skin
 
     skin = build_skin(model, cache=True)

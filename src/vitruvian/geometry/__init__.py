@@ -17,8 +17,8 @@ from vitruvian.errors import ProblemError
 
 __all__ = [
     "MAX_COORDINATE_M", "MAX_LOAD_COMPONENT", "as_vector3", "matrix_from_quaternion",
-    "perpendicular_basis", "quaternion_from_matrix", "rotation_x", "rotation_xyz",
-    "rotation_y", "rotation_z", "transform",
+    "matrix_from_rotation_vector", "perpendicular_basis", "quaternion_from_matrix", "rotation_x",
+    "rotation_xyz", "rotation_y", "rotation_z", "transform",
 ]
 
 #: The largest coordinate magnitude accepted for a position [m]: a workplace, not a city
@@ -148,3 +148,16 @@ def matrix_from_quaternion(wxyz: Any) -> np.ndarray:
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
         np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
     ], -2)
+
+
+def matrix_from_rotation_vector(rotation_vector: Any) -> np.ndarray:
+    """The rotation by ``|θ|`` [rad] about ``θ/|θ|`` of a rotation vector ``θ`` (3,)
+    (Rodrigues' formula ``I + sin|θ| K + (1 − cos|θ|) K²``, K the cross-product matrix of
+    the unit axis); the zero vector gives the identity."""
+    theta = np.asarray(rotation_vector, dtype=float)
+    angle = float(np.linalg.norm(theta))
+    if angle == 0.0:
+        return np.eye(3)
+    k = theta / angle
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K

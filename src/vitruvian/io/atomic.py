@@ -269,24 +269,8 @@ def read_data_file(path: str | Path, *, what: str = "file") -> Any:
 
     YAML is read with the safe loader (no Python tags).
     """
-    import json
-
-    import yaml
+    from vitruvian.io.taskfile import parse_text
 
     path = Path(path)
-    text = read_text_file(path, what=what)
-    if path.suffix.lower() == ".json":
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as err:
-            raise InputError(f"{what} {str(path)!r} is not valid JSON: {err.msg} at line "
-                             f"{err.lineno}, column {err.colno}.") from err
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        place = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise InputError(f"{what} {str(path)!r} is not valid YAML: {problem}{place}.") from err
-    except RecursionError as err:
-        raise InputError(f"{what} {str(path)!r} is nested too deeply.") from err
+    return parse_text(read_text_file(path, what=what), source=f"{what} {str(path)!r}",
+                      json_format=path.suffix.lower() == ".json")

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from vitruvian.errors import InputError
+from vitruvian.geometry import quaternion_from_matrix
 from vitruvian.model import Model
 
 # world (x anterior, y left, z up) → glTF (x = left, y = up, z = front)
@@ -44,10 +45,7 @@ def to_gltf_frame(T_world: np.ndarray) -> np.ndarray:
 
 def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
     """Unit quaternions (..., 4) in glTF order (x, y, z, w) of rotations (..., 3, 3)."""
-    from vitruvian.skin.deform import _quat_from_matrix
-
-    q = _quat_from_matrix(R)                        # (w, x, y, z)
-    q = np.where(q[..., :1] < 0, -q, q)
+    q = quaternion_from_matrix(R)                   # (w, x, y, z), w ≥ 0
     return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
 
 
@@ -114,8 +112,7 @@ def gltf_document(model: Model, skin, q: Any = None, *, motion: tuple[np.ndarray
         texture_size: Side of the embedded texture [px].
     """
     from vitruvian.kinematics import segment_poses
-    from vitruvian.skin.material import SKIN, texture_image
-    from vitruvian.skin.render import vertex_normals, write_png
+    from vitruvian.render import SKIN, png_bytes, texture_image, vertex_normals
 
     if skin.segment_names != model.segment_names:
         raise InputError("the skin was built for another model (its segments differ).")
@@ -146,8 +143,7 @@ def gltf_document(model: Model, skin, q: Any = None, *, motion: tuple[np.ndarray
     indices = buf.accessor(skin.faces.reshape(-1), UINT, "SCALAR", target=ELEMENT_ARRAY_BUFFER)
     ibm = np.linalg.inv(to_gltf_frame(skin.bind_poses))                 # (B, 4, 4)
     ibm_acc = buf.accessor(np.transpose(ibm, (0, 2, 1)).reshape(len(names), 16), FLOAT, "MAT4")
-    png_path_bytes = _png_bytes(texture_image(texture_size), write_png)
-    image_view = buf.view(png_path_bytes)
+    image_view = buf.view(png_bytes(texture_image(texture_size)))
 
     # ---------------------------------------------------------------- nodes
     poses0 = segment_poses(model, q0)
@@ -216,14 +212,6 @@ def gltf_document(model: Model, skin, q: Any = None, *, motion: tuple[np.ndarray
         buf.data.append(0)
     doc["buffers"] = [{"byteLength": len(buf.data)}]
     return doc, bytes(buf.data)
-
-
-def _png_bytes(pixels: np.ndarray, write_png) -> bytes:
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as tmp:
-        path = write_png(Path(tmp) / "t.png", pixels)
-        return path.read_bytes()
 
 
 def write_glb(path: str | Path, model: Model, skin, q: Any = None, *,

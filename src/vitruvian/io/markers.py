@@ -45,7 +45,9 @@ MARKER_SUFFIXES = (".c3d", ".trc", ".csv", ".mot", ".sto")
 _COMPONENT = re.compile(r"^(?P<name>.+?)(?:_t(?P<a>[xyz])|\.(?P<b>[xyz]))$", re.IGNORECASE)
 
 
-def _suffix(path: Path) -> str:
+def format_suffix(path: Path) -> str:
+    """The suffix that names a file's format, lower case, looking through a final ``.gz``
+    (``walk.trc.gz`` → ``.trc``); ``""`` for none."""
     suffixes = [s.lower() for s in path.suffixes]
     if suffixes and suffixes[-1] == ".gz" and len(suffixes) > 1:
         return suffixes[-2]
@@ -133,7 +135,7 @@ def read_markers(path: str | Path, *, units: str | None = None,
         raise InputError(f"marker file {str(path)!r} does not exist.")
     if path.is_dir():
         raise InputError(f"marker file {str(path)!r} is a folder.")
-    suffix = _suffix(path)
+    suffix = format_suffix(path)
     if suffix == ".c3d":
         return read_c3d(path, units=units, up=up)
     if suffix == ".trc":

@@ -15,6 +15,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from vitruvian.geometry import rotation_xyz
 from vitruvian.model import Model
 from vitruvian.model.dh import dh_matrix
 
@@ -26,20 +27,11 @@ def _rpy(R: np.ndarray) -> tuple[float, float, float]:
     pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
     yaw = math.atan2(R[1, 0], R[0, 0])
     roll = math.atan2(R[2, 1], R[2, 2])
-    if np.abs(_rot_rpy(roll, pitch, yaw) - R).max() > 1e-13:
+    if np.abs(rotation_xyz((roll, pitch, yaw)) - R).max() > 1e-13:
         pitch = math.copysign(math.pi / 2, -R[2, 0])
         roll = 0.0
         yaw = math.atan2(-R[0, 1], R[1, 1])
     return roll, pitch, yaw
-
-
-def _rot_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
-                              math.cos(yaw), math.sin(yaw))
-    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
 
 
 def _origin(T: np.ndarray) -> str:

@@ -4,6 +4,10 @@ Each measure is a pure function of ``(model, q, ...)`` that evaluates on numbers
 shape ``(n_dof,)`` or a batch ``(..., n_dof)`` — and builds a CasADi expression when ``q`` is
 symbolic, from one code path. Lower is better for every measure.
 
+:class:`Measure` is the public base of the weighted measures a problem minimises (a
+user-defined measure subclasses it, see docs/extending.md); :data:`MEASURES` is the one
+registry of them by name and :data:`REPORTED_MEASURES` the ones every result reports.
+
 >>> import vitruvian as vt
 >>> model = vt.Model.from_anthropometry()
 >>> round(float(vt.measures.joint_displacement(model, model.neutral)), 12)
@@ -12,7 +16,10 @@ symbolic, from one code path. Lower is better for every measure.
 
 from vitruvian.measures.core import (
     DISCOMFORT_G,
+    MEASURES,
+    REPORTED_MEASURES,
     VISION_ACUITY_FACTOR,
+    Measure,
     acuity,
     delta_potential_energy,
     discomfort,
@@ -21,6 +28,9 @@ from vitruvian.measures.core import (
     joint_displacement,
     joint_limit_penalty,
     line_of_sight_angle,
+    measure_class,
+    register_measure,
+    reported_measures,
     vision,
 )
 from vitruvian.measures.human_like import (
@@ -40,7 +50,10 @@ __all__ = [
     "HUMAN_LIKE_GIRDLE_WEIGHT",
     "HUMAN_LIKE_INITIAL_SHARE",
     "HUMAN_LIKE_LIMIT_WEIGHT",
+    "MEASURES",
+    "REPORTED_MEASURES",
     "VISION_ACUITY_FACTOR",
+    "Measure",
     "acuity",
     "delta_potential_energy",
     "discomfort",
@@ -51,5 +64,8 @@ __all__ = [
     "joint_displacement",
     "joint_limit_penalty",
     "line_of_sight_angle",
+    "measure_class",
+    "register_measure",
+    "reported_measures",
     "vision",
 ]

@@ -5,8 +5,10 @@ docs/assumptions.md."""
 
 from __future__ import annotations
 
+import abc
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import casadi
 import numpy as np
@@ -192,3 +194,179 @@ def vision(model: Model, q: Any, target: Any) -> Any:
     exp = casadi.exp if B.is_symbolic(cosine) else np.exp
     return (1 - exp(-VISION_ACUITY_FACTOR * (1 - cosine) ** 2)) + \
         _sum(joint_limit_penalty(model, q, dofs=neck)) + tilt_term
+
+
+# ---------------------------------------------------------------------------- the protocol
+@dataclass(frozen=True)
+class Measure(abc.ABC):
+    """Base of every weighted measure a problem minimises (Marler & Arora 2004: a weighted
+    sum of measures).
+
+    A subclass is a frozen dataclass with a class-level ``name`` (the task-file key and the
+    name in ``result.costs``) and one method, :meth:`value`, that builds the measure from the
+    posture: numbers for ``q`` of shape ``(..., n_dof)``, a CasADi expression for a symbolic
+    ``q``, from one code path (write it with :mod:`vitruvian.kinematics` and the functions of
+    :mod:`vitruvian.measures`). Keep it symbolic: the solvers take exact derivatives of it.
+    :func:`register_measure` makes it known to task files by name.
+
+    Attributes:
+        weight: Weight of the measure in the objective (positive).
+        name: The measure's name (class attribute).
+        solver_scale: Internal factor that brings the measure's curvature near 1 for the
+            solver (class attribute); reported objectives and costs are unscaled.
+
+    >>> from dataclasses import dataclass
+    >>> import vitruvian as vt
+    >>> @dataclass(frozen=True)
+    ... class HandHeight(vt.measures.Measure):
+    ...     name = "hand_height"
+    ...     def value(self, model, q, *, dofs, q_initial, look_at):
+    ...         return vt.kinematics.position(model, q, "right_index_tip")[2]
+    >>> model = vt.Model.from_anthropometry()
+    >>> round(float(HandHeight().value(model, model.neutral, dofs=None, q_initial=None,
+    ...                                look_at=None)), 2) > 0
+    True
+    """
+
+    weight: float = 1.0
+    name: ClassVar[str] = ""
+    solver_scale: ClassVar[float] = 1.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.weight, bool) or not isinstance(self.weight, (int, float)) \
+                or not self.weight > 0 or not np.isfinite(self.weight):
+            raise ProblemError(f"weight of {self.name!r} must be a positive number; got "
+                               f"{self.weight!r}.")
+
+    @abc.abstractmethod
+    def value(self, model: Model, q: Any, *, dofs: Any, q_initial: Any, look_at: Any) -> Any:
+        """The measure at posture ``q`` (numbers or CasADi).
+
+        Args:
+            model: The model.
+            q: Joint values (..., n_dof) or a CasADi column (n_dof, 1) [rad or m].
+            dofs: Indices of the DOFs the measure is taken over (a problem's free DOFs), or
+                None for all.
+            q_initial: The initial (reference) posture (n_dof,) [rad or m]; symbolic in an
+                NLP (a parameter).
+            look_at: The point looked at [m], world frame; symbolic in an NLP.
+        """
+
+
+#: Every measure known by name (task files, ``measure_class``): name -> class.
+MEASURES: dict[str, type[Measure]] = {}
+
+
+def register_measure(cls: type[Measure]) -> type[Measure]:
+    """Make a :class:`Measure` subclass known by its ``name`` (usable as a decorator).
+
+    Raises:
+        ProblemError: the class has no name, or another class has that name.
+    """
+    if not isinstance(cls, type) or not issubclass(cls, Measure) or not cls.name:
+        raise ProblemError(f"{cls!r} is not a Measure subclass with a 'name'.")
+    known = MEASURES.get(cls.name)
+    if known is not None and known is not cls and \
+            (known.__module__, known.__qualname__) != (cls.__module__, cls.__qualname__):
+        raise ProblemError(f"a measure named {cls.name!r} is already registered "
+                           f"({known.__module__}.{known.__qualname__}).")
+    MEASURES[cls.name] = cls
+    return cls
+
+
+def measure_class(name: str) -> type[Measure]:
+    """The registered measure class called ``name``.
+
+    Raises:
+        ProblemError: no such measure (with the close names).
+    """
+    if name not in MEASURES:
+        import difflib
+
+        close = difflib.get_close_matches(name, list(MEASURES), n=1)
+        hint = f" Did you mean {close[0]!r}?" if close else ""
+        raise ProblemError(f"unknown measure {name!r}.{hint} Expected one of "
+                           f"{', '.join(MEASURES)}.")
+    return MEASURES[name]
+
+
+@register_measure
+@dataclass(frozen=True)
+class JointDisplacement(Measure):
+    """Σ w_i (q_i − q_i^N)² over the free DOFs (Abdel-Malek et al. 2006, Eq. 5), w_i = 1/Δ_i²."""
+
+    name: ClassVar[str] = "joint_displacement"
+
+    def value(self, model: Model, q: Any, *, dofs: Any, q_initial: Any, look_at: Any) -> Any:
+        return joint_displacement(model, q, dofs=dofs)
+
+
+@register_measure
+@dataclass(frozen=True)
+class Effort(Measure):
+    """Σ w_i (q_i − q_i^0)² from the initial posture over the free DOFs."""
+
+    name: ClassVar[str] = "effort"
+
+    def value(self, model: Model, q: Any, *, dofs: Any, q_initial: Any, look_at: Any) -> Any:
+        return effort(model, q, model.neutral if q_initial is None else q_initial, dofs=dofs)
+
+
+@register_measure
+@dataclass(frozen=True)
+class DeltaPotentialEnergy(Measure):
+    """Σ (m_k g Δh_k)² [J²] over the segments (Abdel-Malek et al. 2006, §3.1.2)."""
+
+    name: ClassVar[str] = "delta_potential_energy"
+    solver_scale: ClassVar[float] = 1e-2
+
+    def value(self, model: Model, q: Any, *, dofs: Any, q_initial: Any, look_at: Any) -> Any:
+        return delta_potential_energy(model, q)
+
+
+@register_measure
+@dataclass(frozen=True)
+class Discomfort(Measure):
+    """Marler's discomfort over the free DOFs (Abdel-Malek & Arora 2013, Eqs. 3.13–3.16)."""
+
+    name: ClassVar[str] = "discomfort"
+    solver_scale: ClassVar[float] = DISCOMFORT_G
+
+    def value(self, model: Model, q: Any, *, dofs: Any, q_initial: Any, look_at: Any) -> Any:
+        return discomfort(model, q, dofs=dofs)
+
+
+#: Where the vision measure looks when nothing else is given [m] (ahead, at eye height).
+DEFAULT_LOOK_AT = (1.0, 0.0, 1.6)
+
+
+@register_measure
+@dataclass(frozen=True)
+class Vision(Measure):
+    """Vision: acuity of the looked-at point, neck-limit penalty, head tilt
+    (Abdel-Malek et al. 2006, Eq. 6)."""
+
+    name: ClassVar[str] = "vision"
+
+    def value(self, model: Model, q: Any, *, dofs: Any, q_initial: Any, look_at: Any) -> Any:
+        return vision(model, q, np.array(DEFAULT_LOOK_AT) if look_at is None else look_at)
+
+
+#: The measures every posture result reports (``result.measures``), in this order.
+REPORTED_MEASURES: tuple[str, ...] = ("discomfort", "joint_displacement", "effort",
+                                      "delta_potential_energy", "vision")
+
+
+def reported_measures(model: Model, q: Any, *, dofs: Any = None, q_initial: Any = None,
+                      look_at: Any = None) -> dict[str, Any]:
+    """The :data:`REPORTED_MEASURES` at a posture, ``{name: value}`` (numbers for a numeric
+    ``q`` (..., n_dof), CasADi for a symbolic one).
+
+    Args:
+        dofs: DOF indices discomfort, displacement and effort are taken over (default all).
+        q_initial: The effort's reference posture (default neutral).
+        look_at: The point looked at [m] (default :data:`DEFAULT_LOOK_AT`).
+    """
+    return {name: MEASURES[name]().value(model, q, dofs=dofs, q_initial=q_initial,
+                                         look_at=look_at)
+            for name in REPORTED_MEASURES}

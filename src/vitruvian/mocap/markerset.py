@@ -483,7 +483,6 @@ def read_marker_set(path: str | Path) -> MarkerSet:
     Raises:
         InputError: missing file, bad YAML or an invalid field.
     """
-    import yaml
 
     path = Path(path)
     if not path.exists() and path.suffix == "" and (DATA_DIR / f"{path.name}.yaml").exists():
@@ -496,11 +495,9 @@ def read_marker_set(path: str | Path) -> MarkerSet:
                          f"{shipped}).") from err
     except OSError as err:
         raise InputError(f"cannot read marker set {str(path)!r}: {err.strerror}.") from err
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise InputError(f"marker set {str(path)!r} is not valid YAML: "
-                         f"{str(err).splitlines()[0]}") from err
+    from vitruvian.io.taskfile import parse_text
+
+    data = parse_text(text, source=f"marker set {str(path)!r}")
     return marker_set_from_dict(data, where=f"marker set {path.name!r}")
 
 

@@ -12,20 +12,26 @@ motion.
 (True, True)
 """
 
+from vitruvian.io.motion_file import MotionData, motion_to_dict, read_motion, write_motion
 from vitruvian.motion.bspline import BSplineBasis, clamped_uniform_knots, cox_de_boor
-from vitruvian.motion.files import MotionData, motion_to_dict, read_motion, write_motion
-from vitruvian.motion.objectives import TorqueEffort
+from vitruvian.motion.objectives import MotionMeasure, TorqueEffort
 from vitruvian.motion.path import MinimumJerkPath, minimum_jerk_profile
 from vitruvian.motion.problem import MotionProblem, frame_measures
 from vitruvian.motion.result import MotionOptions, MotionResult
+from vitruvian.motion.session import MotionSession
+from vitruvian.motion.steps import At, MotionContext
 
 __all__ = [
+           "At",
            "BSplineBasis",
            "MinimumJerkPath",
+           "MotionContext",
            "MotionData",
+           "MotionMeasure",
            "MotionOptions",
            "MotionProblem",
            "MotionResult",
+           "MotionSession",
            "TorqueEffort",
            "clamped_uniform_knots",
            "cox_de_boor",

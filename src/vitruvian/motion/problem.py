@@ -4,49 +4,86 @@ r"""MotionProblem: a whole motion as one NLP over B-spline control points
 .. code-block:: text
 
    find        P_k^i   (free DOFs i, control points k not fixed by the boundary conditions)
-   minimise    S · [ Σ_m w_m (1/ts) Σ_j f_m(q(t_j))  +  w_τ ∫ Σ_i τ_i(t)² dt ]
-   subject to  ‖x_e(q(t_j)) − x_e^path(t_j)‖² / ε² ≤ 1          every end-effector, j = 2..ts
-               q^L ≤ P_k^i ≤ q^U                                  (convex hull: holds at all t)
-               clearance(body sphere, obstacle) ≥ 0, self-collision   at every step
+   minimise    S · [ Σ_m w_m (1/ts) Σ_j f_m(q(t_j))  +  Σ_n w_n ∫ f_n(t) dt  + task costs ]
+   subject to  the terms of every task (vitruvian.tasks) at the steps where it applies:
+               ‖x_e(q(t_j)) − x_e^path(t_j)‖² / ε² ≤ 1     a reach follows its path, j = 2..ts
+               clearance(body sphere, obstacle) ≥ 0, self-collision, look-at, your own tasks
                |τ_i(t_j)| ≤ τ_i^max;  ZMP(t_j) inside the feet's support polygon, f_z > 0
                feet within ε_foot of where they stand (when the legs move)
+               q^L ≤ P_k^i ≤ q^U                               (convex hull: holds at all t)
 
 with ``q(t) = N(t/T) P`` (:class:`~vitruvian.motion.bspline.BSplineBasis`), ``P_1`` the start
 posture, ``P_2 = P_1`` and ``P_bc = P_{bc−1}`` for rest at both ends. Every quantity at the time
 steps is linear in the design variables through constant basis matrices, so the NLP is built
-once; the paths (targets, via points) and the objective scale S are parameters.
+once from one per-step function; the task parameters at each step (targets along their paths,
+mesh contacts) and the objective scale S are parameters.
+
+The tasks are the protocol objects of :mod:`vitruvian.tasks`, applied at every time step
+through a :class:`~vitruvian.motion.steps.MotionContext` (:class:`~vitruvian.motion.steps.At`
+applies one at chosen times). The builder knows no task kind; it reads only what the protocol
+says about a task:
+
+- **where it applies**: :meth:`Task.active` at each step; a constraint on the posture alone is
+  left out at the start step (the start posture is given);
+- **equality terms** become a tube ``|e_i| ≤ 0.95 ε/√3`` (ε = ``path_tolerance``; the per-step
+  rows are scaled so that 1 is the tube's half-width), since a spline with a few control
+  points cannot meet an equality exactly at every step;
+- **a task with a target error and a target that applies at every step follows a path**: its
+  target at step j is the minimum-jerk path (Flash & Hogan 1985) from where its point is at the
+  start posture to the target, through the ``via`` points; with ``path="end"`` only the last
+  step is constrained;
+- **cost terms** are averaged over the steps where the task applies, as the posture measures;
+- a constraint that reads the joint rates or torques (torque limits, balance) is linearised
+  (no curvature in the Hessian of the Lagrangian), as the torque measure is (Gauss–Newton).
+
+The problem is a description and holds nothing that changes when it is solved. A
+:class:`~vitruvian.motion.session.MotionSession` (``problem.session()``) owns the compiled
+functions' buffers and the last solution; ``problem.solve(...)`` uses one default session per
+thread.
 """
 
 from __future__ import annotations
 
 import threading
-import time
+import weakref
 from collections.abc import Mapping, Sequence
-from dataclasses import replace
 from typing import Any
 
 import casadi
 import numpy as np
 
+from vitruvian import _backend as B
 from vitruvian import measures
 from vitruvian.dynamics.balance import polygon_halfplanes, support_polygon
 from vitruvian.dynamics.loads import Load, load_segment
 from vitruvian.dynamics.rnea import GRAVITY, rnea
-from vitruvian.errors import NotConverged, ProblemError, UnknownNameError
+from vitruvian.errors import ProblemError, UnknownNameError
+from vitruvian.geometry import as_vector3
 from vitruvian.kinematics import Kinematics
+from vitruvian.measures.core import DEFAULT_LOOK_AT, Measure
 from vitruvian.model import Model
 from vitruvian.motion.bspline import BSplineBasis
-from vitruvian.motion.objectives import TorqueEffort
-from vitruvian.motion.path import MinimumJerkPath
+from vitruvian.motion.objectives import MotionMeasure
+from vitruvian.motion.path import MinimumJerkPath, minimum_jerk_profile
 from vitruvian.motion.result import MotionOptions, MotionResult
-from vitruvian.posture.objectives import Discomfort, _Objective
+from vitruvian.motion.steps import (
+    DEFAULT_TORQUE_LIMIT,
+    Balance,
+    FeetInPlace,
+    MotionContext,
+    TorqueLimits,
+)
+from vitruvian.posture.objectives import Discomfort
 from vitruvian.posture.problem import initial_posture
-from vitruvian.posture.result import Status
 from vitruvian.posture.spheres import body_spheres, collision_pairs
-from vitruvian.posture.tasks import Obstacle, Reach, _task_key, _vector3
+from vitruvian.tasks.assembly import ParameterSet, check_tasks, moving_pairs, select_dofs
+from vitruvian.tasks.base import Task
+from vitruvian.tasks.kinematic import Reach
+from vitruvian.tasks.obstacles import Obstacle, ObstacleClearance, SelfCollision
 
-DEFAULT_TORQUE_LIMIT = 100.0   # [N·m] normaliser for DOFs without a strength limit (DEFAULT)
 FOOT_POINTS = ("heel", "toe_tip", "ankle")
+#: Half-width of an equality tube per component, as a share of ε/√3 (a margin for the solver).
+TUBE_SHARE = 0.95
 
 
 def _check_positive(value: Any, what: str, unit: str) -> float:
@@ -61,10 +98,15 @@ class MotionProblem:
 
     Args:
         model: The human model.
-        tasks: :class:`~vitruvian.posture.Reach` end-effectors (several: both hands on a box);
-            each follows a minimum-jerk path from where the start posture puts it to its
-            target, optionally through ``via`` points.
-        objectives: Posture measures (averaged over the steps) and/or :class:`TorqueEffort`.
+        tasks: Tasks of :mod:`vitruvian.tasks` applied at every time step (a
+            :class:`~vitruvian.posture.Reach` follows a minimum-jerk path from where the start
+            posture puts it to its target, optionally through ``via`` points; several: both
+            hands on a box), or at chosen times with :class:`~vitruvian.motion.At`;
+            :class:`~vitruvian.tasks.Orientation`, :class:`~vitruvian.tasks.LookAt`, obstacle
+            tasks and your own tasks work the same way.
+        objectives: Measures (:class:`~vitruvian.measures.Measure`: posture measures averaged
+            over the steps) and/or motion measures (:class:`~vitruvian.motion.MotionMeasure`,
+            e.g. :class:`TorqueEffort`, integrated over time).
         free: DOF groups or DOF names that move (default spine and right arm).
         fixed: ``{dof: value}`` held fixed [rad or m].
         initial: Start posture (State, (n_dof,) array or posture-file path); default neutral.
@@ -72,10 +114,14 @@ class MotionProblem:
         time_steps: ts ≥ 3 (DEFAULT 43, the example of Abdel-Malek et al. 2006).
         control_points: bc per DOF (DEFAULT 8, docs/assumptions.md).
         targets: ``{key: (x, y, z)}`` end positions [m] (may be given to ``solve`` instead).
-        via: ``{key: [(x, y, z), ...]}`` via points [m]: by DEFAULT the end-effector passes
-            them smoothly on Flash & Hogan's minimum-jerk via-point path (optimal via times).
+        via: ``{key: [(x, y, z), ...]}`` via points [m] of a task that follows a path: by
+            DEFAULT the end-effector passes them smoothly on Flash & Hogan's minimum-jerk
+            via-point path (optimal via times).
         stop_at_via: Stop at each via point instead (straight minimum-jerk legs).
-        path_tolerance: ε [m]: largest distance from the path at a step (DEFAULT 0.5 mm).
+        path_tolerance: ε [m]: largest distance from the path at a step (DEFAULT 0.5 mm); the
+            tube of every equality term.
+        path: ``"minimum-jerk"`` (follow the path at every step) or ``"end"`` (reach the
+            target at the last step only).
         rest_start, rest_end: Zero joint velocity at the start / end (keyword-only).
         obstacles: Environment obstacles kept clear of the body spheres at every step.
         self_collision: Keep the body's own spheres apart at every step.
@@ -90,8 +136,8 @@ class MotionProblem:
         look_at: Vision target [m] (default the first target).
     """
 
-    def __init__(self, model: Model, tasks: Sequence[Reach] = (),
-                 objectives: Sequence[_Objective | TorqueEffort] = (Discomfort(),), *,
+    def __init__(self, model: Model, tasks: Sequence[Task] = (),
+                 objectives: Sequence[Measure] = (Discomfort(),), *,
                  free: Sequence[str] | None = ("spine", "right_arm"),
                  fixed: Mapping[str, float] | None = None, initial: Any = None,
                  duration: float = 1.0, time_steps: int = 43, control_points: int = 8,
@@ -123,21 +169,17 @@ class MotionProblem:
         self.path_mode = path
         self.stop_at_via = bool(stop_at_via)
         self.gravity = float(gravity)
-        self.reaches = tuple(tasks)
-        kin_names = set(model.landmark_names) | set(model.segment_names)
-        for task in self.reaches:
-            if not isinstance(task, Reach):
-                raise ProblemError(f"motion tasks are Reach tasks; got {task!r}.")
-            if task.point not in kin_names:
-                raise UnknownNameError("landmark", task.point, model.landmark_names,
-                                       where="motion task")
-        keys = [_task_key(t) for t in self.reaches]
-        if len(set(keys)) != len(keys):
-            raise ProblemError(f"two tasks share a key: {keys}; give each a distinct 'key'.")
+        self.tasks = tuple(tasks)
+        #: The reach tasks among ``tasks`` (read by motion files and the viewer).
+        self.reaches = tuple(t for t in self.tasks if isinstance(t, Reach))
         self.objectives = tuple(objectives)
         if not self.objectives:
             raise ProblemError("a motion problem needs at least one objective, e.g. "
                                "Discomfort() or TorqueEffort().")
+        for objective in self.objectives:
+            if not isinstance(objective, Measure):
+                raise ProblemError(f"objective {objective!r} is not a vitruvian.measures."
+                                   f"Measure (e.g. Discomfort() or TorqueEffort()).")
         names = [o.name for o in self.objectives]
         if len(set(names)) != len(names):
             raise ProblemError(f"each objective may appear once; got {names}.")
@@ -146,21 +188,15 @@ class MotionProblem:
         self.loads = tuple(loads)
         for load in self.loads:
             load_segment(model, load)      # validates names
-        self.q_initial = np.array(self._initial_vector(initial), dtype=float)   # own copy
-        fixed = dict(fixed or {})
-        fixed_state = model.state_from_joints(fixed, where="fixed")
-        free_idx = model.group_indices(free) if free is not None else np.arange(model.n_dof)
-        fixed_idx = np.array([model.dof_index(n) for n in fixed], dtype=int)
-        self.free_indices = np.setdiff1d(free_idx, fixed_idx)
-        if len(self.free_indices) == 0:
-            raise ProblemError("no DOF is free: give 'free' groups that are not all fixed.")
-        self.q_initial[fixed_idx] = fixed_state.q[fixed_idx]
+        self.q_initial = np.array(initial_posture(model, initial), dtype=float)   # own copy
+        self.free_indices, fixed_idx, fixed_q = select_dofs(model, free, fixed)
+        self.q_initial[fixed_idx] = fixed_q[fixed_idx]
         outside = [model.dofs[i].name for i in range(model.n_dof)
                    if not model.lower[i] - 1e-9 <= self.q_initial[i] <= model.upper[i] + 1e-9]
         if outside:
             raise ProblemError(f"the start posture is outside the joint limits at {outside[:3]}; "
                                f"clamp it first.")
-        self.torque_limits = {}
+        self.torque_limits: dict[str, float] = {}
         for name, value in (torque_limits or {}).items():
             model.dof_index(name)
             self.torque_limits[name] = _check_positive(value, f"torque limit of {name!r}", "N·m")
@@ -170,58 +206,110 @@ class MotionProblem:
                                         if g in model.groups]).tolist()) \
             if "pelvis" in model.groups else set()
         self.feet_supported = bool(legs & set(self.free_indices.tolist()))
-        self.dynamic = any(isinstance(o, TorqueEffort) for o in self.objectives) or \
-            bool(self.torque_limits) or self.balance
-        # Start positions of the end-effectors and of the feet.
         kin0 = Kinematics(model, self.q_initial)
-        self.start_positions = {_task_key(r): np.asarray(r.position(kin0), dtype=float)
-                                for r in self.reaches}
-        self.default_targets = {}
-        for key, value in (targets or {}).items():
-            if key not in keys:
-                raise UnknownNameError("target", key, keys)
-            self.default_targets[key] = np.array(_vector3(value, f"target for {key!r}"))
-        self.via = {}
-        for key, points in (via or {}).items():
-            if key not in keys:
-                raise UnknownNameError("target", key, keys, where="via points")
-            self.via[key] = [np.array(_vector3(v, f"via point of {key!r}")) for v in points]
-        self.look_at = None if look_at is None else np.array(_vector3(look_at, "look_at"))
         self.feet_start = {f"{side}_{pt}": np.asarray(kin0.position(f"{side}_{pt}"), dtype=float)
                            for side in ("right", "left") for pt in FOOT_POINTS} \
             if (self.balance or self.feet_supported) else {}
         self.support = support_polygon(model, self.q_initial) if (
             self.balance or self.feet_supported) else None
+        self.spheres = body_spheres(model) if (self.obstacles or self.self_collision) else []
+        self.pairs = moving_pairs(model, self.spheres, collision_pairs(model, self.spheres),
+                                  self.free_indices) if self.self_collision else []
+        self.all_tasks: tuple[Task, ...] = self.tasks + self._keyword_tasks()
+        check_tasks(model, self.all_tasks)
+        self.look_at = None if look_at is None else np.array(as_vector3(look_at, "look_at"))
         # Time grid (normalised) and basis matrices mapping the design variables to q, q', q''.
         self.s = np.linspace(0.0, 1.0, time_steps)
         self.times = self.s * self.duration
         self._layout()
-        self._solver: Any = None
-        self._compiled = False
-        self._step_fn: Any = None
-        # One solve at a time: the compiled functions write into shared buffers.
-        self._lock = threading.RLock()
+        self._init_sessions()
         before = set(self.__dict__)
-        self._build()
+        with B.SYMBOLIC_LOCK:
+            self._build()
         self._built_names = frozenset(set(self.__dict__) - before)
+        # the problem's default targets and via points, validated against the tasks
+        self.default_targets: dict[str, np.ndarray] = {}
+        for key, value in (targets or {}).items():
+            entry = self._params.find(key, "target")
+            if entry is None:
+                raise UnknownNameError("target", key, self._params.keys("target"))
+            self.default_targets[key] = entry.parameter.value(value, f"target for {key!r}")
+        self.via: dict[str, list[np.ndarray]] = {}
+        for key, points in (via or {}).items():
+            if key not in self._followers:
+                raise UnknownNameError("target", key, list(self._followers),
+                                       where="via points")
+            self.via[key] = [np.array(as_vector3(v, f"via point of {key!r}")) for v in points]
 
+    def _keyword_tasks(self) -> tuple[Task, ...]:
+        """The tasks the problem's keywords add (obstacles, self-collision, feet, dynamics)."""
+        out: list[Task] = []
+        if self.obstacles:
+            out.append(ObstacleClearance(self.obstacles))
+        if self.self_collision:
+            out.append(SelfCollision())
+        if self.feet_supported:
+            out.append(FeetInPlace(tuple((n, tuple(p)) for n, p in self.feet_start.items()),
+                                   self.feet_tolerance))
+        if self.torque_limits:
+            out.append(TorqueLimits(tuple(self.torque_limits.items())))
+        if self.balance:
+            assert self.support is not None     # set whenever balance is on
+            A, b = polygon_halfplanes(self.support, self.zmp_margin)
+            weight = (self.model.total_mass + sum(getattr(ld, "mass", 0.0)
+                                                  for ld in self.loads)) * max(self.gravity, 1.0)
+            out.append(Balance(tuple((float(A[k, 0]), float(A[k, 1]), float(b[k]))
+                                     for k in range(len(b))), weight))
+        return tuple(out)
+
+    # ------------------------------------------------------------------ pickling, sessions
     def __getstate__(self) -> dict[str, Any]:
         """The problem's definition; the CasADi functions are rebuilt on unpickling."""
         return {k: v for k, v in self.__dict__.items()
-                if k not in self._built_names and k not in ("_lock", "_step_fn", "_solver")}
+                if k not in self._built_names and k not in ("_local", "_sessions",
+                                                            "_sessions_lock", "_cache_lock")}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self._solver, self._step_fn = None, None
-        self._lock = threading.RLock()
+        self._init_sessions()
         before = set(self.__dict__)
-        self._build()
+        with B.SYMBOLIC_LOCK:
+            self._build()
         self._built_names = frozenset(set(self.__dict__) - before)
 
-    # ------------------------------------------------------------------ construction helpers
-    def _initial_vector(self, initial: Any) -> np.ndarray:
-        return initial_posture(self.model, initial)
+    def _init_sessions(self) -> None:
+        self._local = threading.local()
+        self._sessions: weakref.WeakSet[Any] = weakref.WeakSet()
+        self._sessions_lock = threading.Lock()
+        self._cache_lock = threading.Lock()
 
+    def session(self) -> Any:
+        """A new solver session: it owns the compiled functions' buffers and the last
+        solution (:class:`~vitruvian.motion.session.MotionSession`)."""
+        from vitruvian.motion.session import MotionSession
+
+        session = MotionSession(self)
+        with self._sessions_lock:
+            self._sessions.add(session)
+        return session
+
+    def default_session(self) -> Any:
+        """The calling thread's default session (used by :meth:`solve`)."""
+        session = getattr(self._local, "session", None)
+        if session is None:
+            session = self.session()
+            self._local.session = session
+        return session
+
+    def reset(self) -> None:
+        """Forget the last solution of every session of this problem (a solve never depends
+        on it unless asked to with ``warm_start=True``)."""
+        with self._sessions_lock:
+            sessions = list(self._sessions)
+        for session in sessions:
+            session.reset()
+
+    # ------------------------------------------------------------------ construction helpers
     def _layout(self) -> None:
         """Which control-point rows are variables; P = S X + P0 (rows = control points)."""
         bc = self.basis.n_control
@@ -257,6 +345,17 @@ class MotionProblem:
     def n_variables(self) -> int:
         return self.n_rows * self.n_free
 
+    @property
+    def dynamic(self) -> bool:
+        """Whether a task or measure reads the joint torques (inverse dynamics per step)."""
+        return self._uses_dynamics
+
+    @property
+    def start_positions(self) -> dict[str, np.ndarray]:
+        """Where the point of each task with a target is at the start posture [m] (where the
+        path of a path-following task starts)."""
+        return {k: v.copy() for k, v in self._starts.items()}
+
     def control_points(self, x: np.ndarray) -> np.ndarray:
         """All control points (bc, n_dof) [rad] for design variables ``x``."""
         X = np.reshape(x, (self.n_rows, self.n_free), order="F")
@@ -265,10 +364,9 @@ class MotionProblem:
                                                          self.q_initial[self.free_indices])
         return P
 
-    def _torque_normaliser(self) -> np.ndarray:
+    def _torque_scale(self) -> np.ndarray:
         names = self.model.dof_names
-        return np.array([self.torque_limits.get(names[int(i)], DEFAULT_TORQUE_LIMIT)
-                         for i in self.free_indices])
+        return np.array([self.torque_limits.get(n, DEFAULT_TORQUE_LIMIT) for n in names])
 
     def _full(self, values: Any, q_start: Any) -> Any:
         """A CasADi column of all DOFs: free entries from ``values``, the rest from the start
@@ -287,8 +385,7 @@ class MotionProblem:
     def _dynamics(self, q: Any, dq: Any, ddq: Any, kin: Kinematics) -> tuple[Any, Any, Any]:
         """Torques (with the feet carrying the ground reaction when the legs move), ground
         force and moment about the origin (what the floor must supply)."""
-        model = self.model
-        result = rnea(model, q, dq, ddq, loads=self.loads, gravity=self.gravity,
+        result = rnea(self.model, q, dq, ddq, loads=self.loads, gravity=self.gravity,
                       kinematics=kin)
         tau, f, n = result.tau, result.root_force, result.root_moment
         if self.feet_supported:
@@ -325,205 +422,301 @@ class MotionProblem:
         return tau
 
     # ------------------------------------------------------------------ the NLP
-    def _step_expressions(self) -> None:
-        """The per-step SX function: objective terms and constraints of one time step."""
-        model = self.model
-        nf, n_reach = self.n_free, len(self.reaches)
+    def _build(self) -> None:
+        """The per-step function (every task's terms and every measure at one step), the
+        rows kept at each step, the parameter layout and the compiled code."""
+        model, ts, nf = self.model, self.time_steps, self.n_free
         qf, dqf, ddqf = (casadi.SX.sym(name, nf) for name in ("q", "dq", "ddq"))
-        spheres = body_spheres(model) if (self.obstacles or self.self_collision) else []
-        free = {int(i) for i in self.free_indices}
-
-        def moves(k: int) -> set[int]:
-            return set(model.ancestors(model.segment(spheres[k].segment).parent_dof)) & free
-
-        moving = [k for k in range(len(spheres)) if moves(k)]
-        # Mesh obstacles: per step, n·c(q) − (n·w + r) ≥ 0 for each moving sphere, with
-        # (n, n·w + r) appended to the step's path parameters and re-queried between solves.
-        self._spheres = spheres
-        self._contact_spheres = moving
-        self._linear_obstacles = [m for m, o in enumerate(self.obstacles)
-                                  if getattr(o, "linearised", False)]
-        n_contact = 4 * len(self._linear_obstacles) * len(moving)
-        self._n_contact = n_contact
-        path = casadi.SX.sym("path", 3 * n_reach + n_contact)
-        look = casadi.SX.sym("look_at", 3)
+        rates = casadi.vertcat(dqf, ddqf)
         q_start = casadi.SX.sym("q_start", model.n_dof)
         q = self._full(qf, q_start)
         kin = Kinematics(model, q)
-        normaliser = self._torque_normaliser()
-        terms = []
-        g_all: list[Any] = []          # constraints (CasADi) at every step
-        g_late: list[Any] = []         # constraints after the start
-        kinds_all: list[str] = []
-        kinds_late: list[str] = []
-        lb_all: list[float] = []
-        ub_all: list[float] = []
-        lb_late: list[float] = []
-        ub_late: list[float] = []
+        context = MotionContext(model, q, dq=self._full_rate(dqf), ddq=self._full_rate(ddqf),
+                                free=self.free_indices, times=self.times,
+                                dynamics=self._dynamics, torque_scale=self._torque_scale(),
+                                q_start=q_start, kinematics=kin, spheres=self.spheres,
+                                pairs=self.pairs)
+        steps = [context.at_step(j) for j in range(ts)]
+        # where each task applies, and its step of reference for parameters and terms
+        active = []
+        for task in self.all_tasks:
+            mask = np.array([bool(task.active(c)) for c in steps])
+            if not mask.any():
+                raise ProblemError(f"task {task.task_key!r} applies at no time step of the "
+                                   f"motion.")
+            active.append(mask)
+        first = [int(np.flatnonzero(mask)[0]) for mask in active]
+        declared = [(t, tuple(t.parameters(steps[j])))
+                    for t, j in zip(self.all_tasks, first, strict=True)]
+        self._params = ParameterSet([(t, [p for p in ps if p.refresh is None])
+                                     for t, ps in declared], name="task_parameters")
+        self._refreshed = ParameterSet([(t, [p for p in ps if p.refresh is not None])
+                                        for t, ps in declared], name="refreshed")
+        look = casadi.SX.sym("look_at", 3)
+        p_step = casadi.vertcat(self._params.symbol, self._refreshed.symbol, look)
+        self._n_given, self._n_refresh = self._params.size, self._refreshed.size
 
-        def add(late: bool, kind: str, expr: Any, lower: float, upper: float) -> None:
-            size = int(expr.numel())
-            (g_late if late else g_all).append(expr)
-            (kinds_late if late else kinds_all).extend([kind] * size)
-            (lb_late if late else lb_all).extend([lower] * size)
-            (ub_late if late else ub_all).extend([upper] * size)
+        # constraint rows: expression, bounds, report name, steps where they apply
+        g_rows: list[Any] = []
+        lbg: list[float] = []
+        ubg: list[float] = []
+        names: list[str] = []
+        row_mask: list[np.ndarray] = []
+        rate_free: list[bool] = []      # rows of q alone (exact curvature; left out at step 0)
+        cost_terms: list[tuple[str, Any, np.ndarray]] = []
+        errors: list[tuple[str, Any, int, np.ndarray]] = []   # key, error, task index, mask
+        tube = np.sqrt(3.0) / (TUBE_SHARE * self.path_tolerance)
+        self._followers: dict[str, int] = {}
+        for index, (task, mask, j0) in enumerate(zip(self.all_tasks, active, first,
+                                                     strict=True)):
+            key = task.task_key
+            params = {**self._params.symbols(task), **self._refreshed.symbols(task)}
+            error = task.target_error(steps[j0], params)
+            target = self._params.find(key, "target")
+            follows = error is not None and target is not None and bool(mask[1:].all()) \
+                and int(casadi.vec(error).numel()) == target.parameter.size
+            if follows:
+                self._followers[key] = index
+                if self.path_mode == "end":
+                    mask = np.arange(ts) == ts - 1
+            if error is not None:
+                errors.append((key, casadi.vec(error), index, mask))
+            for term in task.terms(steps[j0], params):
+                if term.kind == "cost":
+                    label = f"{key}:{term.label}" if term.label else key
+                    cost_terms.append((label, term.weight * casadi.sum1(term.expr), mask))
+                    continue
+                if term.kind == "equality":
+                    expr = (term.expr - term.lower) * tube
+                    lower, upper = -1.0, 1.0
+                    name = (("path:" if follows else "target:") + key) if error is not None \
+                        else key
+                else:
+                    expr, lower, upper = term.expr, float(term.lower), float(term.upper)
+                    name = key
+                for r in range(term.size):
+                    row = expr[r]
+                    on_q = not casadi.depends_on(row, rates)
+                    g_rows.append(row)
+                    lbg.append(lower)
+                    ubg.append(upper)
+                    names.append(name)
+                    rate_free.append(on_q)
+                    row_mask.append(mask & (np.arange(ts) > 0) if on_q else mask)
 
-        tau_free = None
-        if self.dynamic:
-            tau, f, n = self._dynamics(q, self._full_rate(dqf), self._full_rate(ddqf), kin)
-            tau_free = casadi.vertcat(*[tau[int(i)] for i in self.free_indices])
-        residual = casadi.SX(0, 1)
-        for o in self.objectives:
-            if isinstance(o, TorqueEffort):
-                assert tau_free is not None     # a TorqueEffort makes the problem dynamic
-                residual = tau_free / casadi.DM(normaliser) if o.normalised else tau_free
-                terms.append(casadi.sumsqr(residual))
-            else:
-                terms.append(o.value(model, q, dofs=self.free_indices,
-                                     q_initial=q_start, look_at=look))
-        if self.dynamic and self.torque_limits:
-            limited = [(k, self.torque_limits[model.dofs[int(i)].name])
-                       for k, i in enumerate(self.free_indices)
-                       if model.dofs[int(i)].name in self.torque_limits]
-            if limited:
-                assert tau_free is not None     # torque limits make the problem dynamic
-                add(False, "torque", casadi.vertcat(*[tau_free[k] / lim for k, lim in limited]),
-                    -1.0, 1.0)
-        if self.balance:
-            assert self.support is not None     # set whenever balance is on
-            A, b = polygon_halfplanes(self.support, self.zmp_margin)
-            weight = (model.total_mass + sum(getattr(ld, "mass", 0.0) for ld in self.loads)) \
-                * max(self.gravity, 1.0)
-            # A·zmp ≤ b  ⇔  A·(−n_y, n_x) − b f_z ≤ 0 when f_z > 0 (scaled by the weight)
-            add(False, "zmp", casadi.vertcat(*[(A[k, 0] * -n[1] + A[k, 1] * n[0] - b[k] * f[2])
-                                               / weight for k in range(len(b))]),
-                -casadi.inf, 0.0)
-            add(False, "vertical_force", f[2] / weight, 0.05, casadi.inf)
-        for r, reach in enumerate(self.reaches):
-            e = reach.position(kin) - path[3 * r:3 * r + 3]
-            # each component within ε/√3, so the distance is within ε (box: well scaled)
-            add(True, f"path:{_task_key(reach)}", e * (np.sqrt(3.0) / (0.95 * self.path_tolerance)),
-                -1.0, 1.0)
-        if self.feet_supported:
-            for name, start in self.feet_start.items():
-                e = kin.position(name) - casadi.DM(start)
-                add(True, "feet", e * (np.sqrt(3.0) / self.feet_tolerance), -1.0, 1.0)
-        pairs = []
-        if self.self_collision:
-            for i, j in collision_pairs(model, spheres):
-                a = set(model.ancestors(model.segment(spheres[i].segment).parent_dof))
-                c = set(model.ancestors(model.segment(spheres[j].segment).parent_dof))
-                if (a ^ c) & free:
-                    pairs.append((i, j))
-        centres = {k: kin.position(spheres[k].segment, spheres[k].offset)
-                   for k in set(moving) | {i for pr in pairs for i in pr}}
-        for m_index, obstacle in enumerate(self.obstacles):
-            if moving and m_index in self._linear_obstacles:
-                base = 3 * n_reach + 4 * len(moving) * self._linear_obstacles.index(m_index)
-                add(True, "obstacle", casadi.vertcat(*[
-                    casadi.dot(path[base + 4 * i:base + 4 * i + 3], centres[k])
-                    - path[base + 4 * i + 3] for i, k in enumerate(moving)]), 0.0, casadi.inf)
-            elif moving:
-                add(True, "obstacle", casadi.vertcat(*[
-                    obstacle.clearance(centres[k], spheres[k].radius) for k in moving]),
-                    0.0, casadi.inf)
-        if pairs:
-            add(True, "self_collision", casadi.vertcat(*[
-                casadi.sumsqr(centres[a] - centres[c]) - (spheres[a].radius +
-                                                          spheres[c].radius) ** 2
-                for a, c in pairs]), 0.0, casadi.inf)
-        empty = casadi.SX(0, 1)
-        terms_v = casadi.vertcat(*terms)
-        ga = casadi.vertcat(*g_all) if g_all else empty
-        gl = casadi.vertcat(*g_late) if g_late else empty
-        z = casadi.vertcat(qf, dqf, ddqf)
-        n_obj = len(self.objectives)
-        wts = casadi.SX.sym("weights", n_obj)
-        lam_a = casadi.SX.sym("lam_all", ga.numel())
-        lam_l = casadi.SX.sym("lam_late", gl.numel())
-        torque_k = [k for k, o in enumerate(self.objectives) if isinstance(o, TorqueEffort)]
-        posture = sum((wts[k] * terms[k] for k in range(n_obj) if k not in torque_k),
-                      casadi.SX(0))
-        phi = posture + sum((wts[k] * terms[k] for k in torque_k), casadi.SX(0))
-        # Exact curvature of the posture measures and of the geometric constraints (w.r.t.
-        # q only); Gauss–Newton 2 w J_τᵀ J_τ for the torque term (assembled outside).
-        kinematic_g = casadi.vertcat(*[g for g, kind in zip(
-            casadi.vertsplit(ga, 1) if ga.numel() else [], kinds_all, strict=True)
-            if kind not in ("torque", "zmp", "vertical_force")]) if ga.numel() else empty
-        lam_kin = casadi.vertcat(*[lam_a[i] for i, kind in enumerate(kinds_all)
-                                   if kind not in ("torque", "zmp", "vertical_force")]) \
-            if ga.numel() else empty
-        constraint_term = casadi.dot(lam_l, gl) + (casadi.dot(lam_kin, kinematic_g)
-                                                   if kinematic_g.numel() else 0)
-        # The measures' curvature (convexified per step outside) and the constraints'
-        # curvature (kept exact: the path tube bends, and its curvature is what keeps full
-        # steps inside it) as two outputs.
-        hess_q = casadi.horzcat(casadi.hessian(posture, qf)[0],
-                                casadi.hessian(constraint_term, qf)[0])
-        self._n_residual = int(residual.numel())
-        self._has_posture_terms = len(torque_k) < n_obj
-        outputs = [terms_v, ga, gl, casadi.gradient(phi, z),
-                   casadi.jacobian(ga, z) if ga.numel() else casadi.SX(0, z.numel()),
-                   casadi.jacobian(gl, z) if gl.numel() else casadi.SX(0, z.numel()),
-                   hess_q, residual,
-                   casadi.jacobian(residual, z) if residual.numel() else casadi.SX(0, z.numel())]
-        inputs = [z, path, look, q_start, wts, lam_a, lam_l]
-        self._step = casadi.Function("vt_motion_step", inputs, outputs)
-        self._step_value = casadi.Function("vt_motion_value", [z, path, look, q_start],
-                                           [terms_v, ga, gl])
-        self._step_layout = (kinds_all, lb_all, ub_all, kinds_late, lb_late, ub_late)
-
-    def _build(self) -> None:
-        self._step_expressions()
-        model = self.model
-        ts = self.time_steps
-        kinds_all, lb_all, ub_all, kinds_late, lb_late, ub_late = self._step_layout
-        lbg, ubg, kinds = [], [], []
-        for j in range(ts):
-            lbg += lb_all
-            ubg += ub_all
-            kinds += [(k, j) for k in kinds_all]
-            if j > 0:
-                free_path = self.path_mode == "end" and j < ts - 1
-                lbg += [-np.inf if free_path and k.startswith("path:") else v
-                        for k, v in zip(kinds_late, lb_late, strict=True)]
-                ubg += [np.inf if free_path and k.startswith("path:") else v
-                        for k, v in zip(kinds_late, ub_late, strict=True)]
-                kinds += [(k, j) for k in kinds_late]
-        self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
-        # Which of the per-step stacked [g_all; g_late] rows the NLP keeps (the late
-        # constraints do not apply at the start step), and the step of each kept row.
-        m = len(kinds_all) + len(kinds_late)
-        self._rows_kept = np.array([j * m + k for j in range(ts) for k in range(m)
-                                    if j > 0 or k < len(kinds_all)], dtype=int)
-        self._row_steps = self._rows_kept // max(m, 1)
-        self._kinds = kinds
-        self._lbx = np.repeat(model.lower[self.free_indices], self.n_rows)  # DOF-major blocks
-        self._ubx = np.repeat(model.upper[self.free_indices], self.n_rows)
+        # objective terms: measures, then the tasks' costs
+        term_names: list[str] = []
+        term_exprs: list[Any] = []
+        step_weights: list[np.ndarray] = []
+        residuals: list[Any] = []
+        residual_owner: list[int] = []
         average = np.full(ts, 1.0 / ts)
         trapezoid = np.full(ts, 1.0 / (ts - 1)) * self.duration
         trapezoid[[0, -1]] *= 0.5
-        self._step_weights = np.array([
-            o.weight * (trapezoid if isinstance(o, TorqueEffort) else average)
-            for o in self.objectives])                           # (n_obj, ts)
+        for o in self.objectives:
+            term_names.append(o.name)
+            if isinstance(o, MotionMeasure):     # the motion form of a measure: an integral
+                r = o.residual(context)
+                value = casadi.sumsqr(r) if r is not None else o.integrand(context)
+                if r is not None:
+                    residuals.append(casadi.vec(r))
+                    residual_owner.extend([len(term_exprs)] * int(casadi.vec(r).numel()))
+                term_exprs.append(value)
+                step_weights.append(o.weight * trapezoid)
+            else:                                # a posture measure: the mean over the steps
+                term_exprs.append(o.value(model, q, dofs=self.free_indices,
+                                          q_initial=q_start, look_at=look))
+                step_weights.append(o.weight * average)
+        for label, expr, mask in cost_terms:
+            term_names.append(label)
+            term_exprs.append(expr)
+            step_weights.append(np.where(mask, 1.0 / ts, 0.0))
+        self._term_names = term_names
+        self._step_weights = np.array(step_weights)                  # (n_terms, ts)
+        self._uses_dynamics = context.uses_dynamics
+
+        # the per-step function
+        n_terms = len(term_exprs)
+        terms_v = casadi.vertcat(*term_exprs)
+        empty = casadi.SX(0, 1)
+        g = casadi.vertcat(*g_rows) if g_rows else empty
+        z = casadi.vertcat(qf, dqf, ddqf)
+        wts = casadi.SX.sym("weights", n_terms)
+        lam = casadi.SX.sym("lam", g.numel())
+        gn = set(residual_owner)
+        phi = casadi.dot(wts, terms_v)
+        exact = sum((wts[k] * term_exprs[k] for k in range(n_terms) if k not in gn),
+                    casadi.SX(0))
+        curved = [k for k in range(len(g_rows)) if rate_free[k]]
+        constraint_term = sum((lam[k] * g_rows[k] for k in curved), casadi.SX(0))
+        # The measures' curvature (convexified per step outside) and the constraints'
+        # curvature (kept exact: the path tube bends, and its curvature is what keeps full
+        # steps inside it) as two outputs; w.r.t. q only unless a measure reads the rates.
+        self._hessian_blocks = 3 if casadi.depends_on(exact, rates) else 1
+        wrt = qf if self._hessian_blocks == 1 else z
+        residual = casadi.vertcat(*residuals) if residuals else empty
+        self._n_residual = int(residual.numel())
+        self._residual_owner = np.array(residual_owner, dtype=int)
+        self._has_exact_terms = len(gn) < n_terms
+        outputs = [terms_v, g, casadi.gradient(phi, z),
+                   casadi.jacobian(g, z) if g.numel() else casadi.SX(0, z.numel()),
+                   casadi.hessian(exact, wrt)[0], casadi.hessian(constraint_term, qf)[0],
+                   residual,
+                   casadi.jacobian(residual, z) if residual.numel() else casadi.SX(0, z.numel())]
+        self._step = casadi.Function("vt_motion_step", [z, p_step, q_start, wts, lam], outputs)
+        self._step_value = casadi.Function("vt_motion_value", [z, p_step, q_start], [terms_v, g])
+
+        # rows kept at each step (row-major: step j, then row k)
+        m = len(g_rows)
+        mask_matrix = np.array(row_mask, dtype=bool).reshape(m, ts)
+        kept = [(j, k) for j in range(ts) for k in range(m) if mask_matrix[k, j]]
+        self._n_rows_step = m
+        self._rows_kept = np.array([j * m + k for j, k in kept], dtype=int)
+        self._row_steps = np.array([j for j, _ in kept], dtype=int)
+        self._kinds = [(names[k], j) for j, k in kept]
+        self._lbg = np.array([lbg[k] for _, k in kept], dtype=float)
+        self._ubg = np.array([ubg[k] for _, k in kept], dtype=float)
+        refreshing = {e.key for e in self._refreshed.entries}
+        self._refresh_rows = np.array([i for i, (j, k) in enumerate(kept)
+                                       if names[k] in refreshing], dtype=int)
+        self._lbx = np.repeat(model.lower[self.free_indices], self.n_rows)  # DOF-major blocks
+        self._ubx = np.repeat(model.upper[self.free_indices], self.n_rows)
+
+        # target errors: reported per task, tracked by the initial guess
+        self._errors = [(key, int(e.numel()), index, mask) for key, e, index, mask in errors]
+        error_expr = casadi.vertcat(*[e for _, e, _, _ in errors]) if errors else empty
+        self._error_fn = casadi.Function("vt_motion_errors", [qf, p_step, q_start],
+                                         [error_expr, casadi.jacobian(error_expr, qf)])
+        # where each path starts: the point at the start posture (error = point − target)
+        zero = np.zeros(p_step.numel())
+        e0 = np.asarray(self._error_fn(self.q_initial[self.free_indices], zero,
+                                       self.q_initial)[0]).ravel()
+        self._starts: dict[str, np.ndarray] = {}
+        offset = 0
+        for key, size, _, _ in self._errors:
+            entry = self._params.find(key, "target")
+            if entry is not None and entry.parameter.size == size:
+                self._starts[key] = e0[offset:offset + size].copy()
+            offset += size
+
         from vitruvian._codegen import mapped_native_function, native_function
 
         size = self._step.n_instructions()
         level = "-O1" if size < 200_000 else "-O0"
-        # One native call evaluates every time step (a serial map over the steps).
+        # One native call evaluates every time step (a serial map over the steps). These are
+        # templates: each session makes its own instances (its own buffers) from them.
         self._step_native = mapped_native_function(self._step, ts, optimisation=level)
         self._value_native = mapped_native_function(self._step_value, ts, optimisation=level)
-        # Per-step helper: end-effector positions and Jacobians (initial guess).
-        qf = casadi.SX.sym("q_free", self.n_free)
-        q_start = casadi.SX.sym("q_start", model.n_dof)
-        kin = Kinematics(model, self._full(qf, q_start))
-        pos = casadi.vertcat(*[r.position(kin) for r in self.reaches]) if self.reaches else \
-            casadi.SX(0, 1)
-        self._track = native_function(casadi.Function(
-            "vt_motion_track", [qf, q_start], [pos, casadi.jacobian(pos, qf)]),
-            optimisation="-O1")
+        self._track_native = native_function(self._error_fn, optimisation="-O1")
+        self._report_native: Any = None
 
-    # ------------------------------------------------------------------ structured evaluation
+    def _report_template(self) -> Any:
+        """Compiled report of every step in one call: torques (n_dof, ts) [N·m], ground force
+        and moment from (q, dq, ddq) side by side (built on first use, shared by sessions)."""
+        with self._cache_lock:
+            if self._report_native is None:
+                from vitruvian._codegen import mapped_native_function
+
+                n = self.model.n_dof
+                q, dq, ddq = (casadi.SX.sym(name, n) for name in ("q", "dq", "ddq"))
+                kin = Kinematics(self.model, q)
+                tau, f, m = self._dynamics(q, dq, ddq, kin)
+                self._report_native = mapped_native_function(casadi.Function(
+                    "vt_motion_report", [q, dq, ddq], [tau, f, m]), self.time_steps,
+                    optimisation="-O1")
+            return self._report_native
+
+    # ------------------------------------------------------------------ parameters
+    def _given(self, targets: Mapping[str, Any] | None, orientations: Mapping[str, Any] | None,
+               values: Mapping[str, Mapping[str, Any]] | None) -> dict[tuple[str, str], Any]:
+        given: dict[tuple[str, str], Any] = {}
+        for key, value in (targets or {}).items():
+            given[(key, "target")] = value
+        for key, value in (orientations or {}).items():
+            given[(key, "direction")] = value
+        for key, entries in (values or {}).items():
+            if not isinstance(entries, Mapping):
+                raise ProblemError(f"values[{key!r}] must be a mapping {{parameter name: "
+                                   f"value}}; got {entries!r}.")
+            for name, value in entries.items():
+                given[(key, str(name))] = value
+        return given
+
+    def _base_parameters(self, targets: Mapping[str, Any] | None = None,
+                         orientations: Mapping[str, Any] | None = None,
+                         values: Mapping[str, Mapping[str, Any]] | None = None) -> np.ndarray:
+        defaults = {(k, "target"): v for k, v in self.default_targets.items()}
+        return self._params.values(self._given(targets, orientations, values),
+                                   defaults=defaults)
+
+    def paths(self, targets: Mapping[str, Any] | None = None) -> dict[str, MinimumJerkPath]:
+        """The paths of the path-following tasks for these targets (validated)."""
+        return self._paths(self._base_parameters(targets))
+
+    def _paths(self, base: np.ndarray) -> dict[str, MinimumJerkPath]:
+        out = {}
+        for key in self._followers:
+            entry = self._params.find(key, "target")
+            assert entry is not None
+            out[key] = MinimumJerkPath.between(self._starts[key], base[entry.rows],
+                                               self.via.get(key, ()), smooth=not self.stop_at_via)
+        return out
+
+    def _look(self, base: np.ndarray, look_at: Any) -> np.ndarray:
+        if look_at is not None:
+            return np.array(as_vector3(look_at, "look_at"))
+        if self.look_at is not None:
+            return np.array(self.look_at)
+        for key, _, _, _ in self._errors:          # the first task with a target
+            entry = self._params.find(key, "target")
+            if entry is not None:
+                return np.array(base[entry.rows])
+        return np.array(DEFAULT_LOOK_AT)
+
+    def step_parameters(self, targets: Mapping[str, Any] | None = None, *,
+                        orientations: Mapping[str, Any] | None = None,
+                        values: Mapping[str, Mapping[str, Any]] | None = None,
+                        look_at: Any = None) -> tuple[np.ndarray, dict[str, MinimumJerkPath]]:
+        """The task parameters at every step, shape (time_steps, n), and the paths.
+
+        Columns: the given parameters (a path-following task's target replaced by its path at
+        each step), the refreshed ones (mesh contacts, filled by the solver loop), the
+        looked-at point.
+        """
+        base = self._base_parameters(targets, orientations, values)
+        paths = self._paths(base)
+        P = np.zeros((self.time_steps, self._n_given + self._n_refresh + 3))
+        P[:, :self._n_given] = base
+        for key, path in paths.items():
+            entry = self._params.find(key, "target")
+            assert entry is not None
+            P[:, entry.rows] = path.evaluate(self.s)
+        P[:, self._n_given + self._n_refresh:] = self._look(base, look_at)
+        return P, paths
+
+    def with_contacts(self, P: np.ndarray, postures: np.ndarray) -> np.ndarray:
+        """``P`` with the refreshed parameters (mesh contacts) queried at each step's posture
+        (time_steps, n_dof)."""
+        if not self._n_refresh:
+            return P
+        out = np.array(P)
+        start = self._n_given
+        for j, q in enumerate(postures):
+            refreshed = self._refreshed.refreshed(np.asarray(q, dtype=float))
+            out[j, start:start + self._n_refresh] = self._refreshed.values({},
+                                                                           refreshed=refreshed)
+        return out
+
+    @staticmethod
+    def pack(P: np.ndarray, scale: float) -> np.ndarray:
+        """The parameter vector the solver passes around: per-step parameters, then S."""
+        return np.concatenate([np.ravel(P), [float(scale)]])
+
+    def unpack(self, p: np.ndarray) -> tuple[np.ndarray, float]:
+        """``(per-step parameters (time_steps, n), objective scale S)`` of a vector."""
+        return np.reshape(p[:-1], (self.time_steps, -1)), float(p[-1])
+
+    # ------------------------------------------------------------------ numbers
     def _z(self, x: np.ndarray) -> np.ndarray:
         """(ts, 3 nf): q, q̇, q̈ of the free DOFs at every step."""
         X = np.reshape(x, (self.n_rows, self.n_free), order="F")
@@ -531,190 +724,75 @@ class MotionProblem:
         return np.hstack([NS @ X + np.outer(N0, q0) for NS, N0 in
                           zip(self._NS, self._N0, strict=True)])
 
-    def _paths_matrix(self, p: np.ndarray) -> np.ndarray:
-        return p[:-4].reshape(self.time_steps, -1) if (self.reaches or self._n_contact) else \
-            np.zeros((self.time_steps, 0))
-
-    def collision_warnings(self, postures: np.ndarray) -> list[str]:
-        """One line per body segment inside an obstacle (deeper than 1 mm) at some step of
-        the motion (every body sphere is checked, free or not)."""
-        from vitruvian.posture.spheres import collisions
-
-        if not self.obstacles:
-            return []
-        spheres = self._spheres or body_spheres(self.model)
-        worst: dict[tuple[str, int], tuple[float, list[int]]] = {}
-        for j, q in enumerate(np.atleast_2d(postures)):
-            for c in collisions(self.model, q, spheres, self.obstacles):
-                depth, steps = worst.get((c.segment, c.obstacle), (0.0, []))
-                worst[(c.segment, c.obstacle)] = (max(depth, c.depth), steps + [j])
-        return [f"{segment} is {depth * 1000:.0f} mm inside obstacle {m} at steps "
-                f"{steps[0]}–{steps[-1]}" for (segment, m), (depth, steps) in worst.items()]
-
     def step_postures(self, x: np.ndarray) -> np.ndarray:
         """The whole posture at every time step, shape (time_steps, n_dof)."""
         Q = np.tile(self.q_initial, (self.time_steps, 1))
         Q[:, self.free_indices] = self._z(x)[:, :self.n_free]
         return Q
 
-    def contact_parameters(self, postures: np.ndarray) -> np.ndarray:
-        """Mesh obstacles' linearised clearance parameters at each step's posture, shape
-        (time_steps, n_contact)."""
-        from vitruvian.posture.spheres import sphere_centres
+    def initial_guess(self, P: np.ndarray, *, track: Any = None) -> np.ndarray:
+        """Design variables that track the tasks' targets by damped least-squares IK from the
+        start posture (a path-following task along its path at every step; a task applied at
+        given times along a minimum-jerk approach to its target, reached at its first time),
+        fitted by the splines (least squares) and clipped to the limits.
 
-        ts = len(postures)
-        if not self._n_contact:
-            return np.zeros((ts, 0))
-        chosen = [self._spheres[k] for k in self._contact_spheres]
-        radii = np.array([s.radius for s in chosen])
-        centres = np.stack([sphere_centres(self.model, q, chosen) for q in postures])
-        out = []
-        for m in self._linear_obstacles:
-            mesh: Any = self.obstacles[m]
-            rows = mesh.contact_parameters(centres.reshape(-1, 3), np.tile(radii, ts))
-            out.append(rows.reshape(ts, -1))
-        return np.hstack(out)
-
-    def _contact_clearance(self, postures: np.ndarray, contacts: np.ndarray) -> float:
-        from vitruvian.posture.spheres import sphere_centres
-
-        chosen = [self._spheres[k] for k in self._contact_spheres]
-        worst = np.inf
-        for j, q in enumerate(postures):
-            centres = sphere_centres(self.model, q, chosen)
-            rows = contacts[j].reshape(-1, len(chosen), 4)
-            values = np.einsum("mkj,kj->mk", rows[:, :, :3], centres) - rows[:, :, 3]
-            worst = min(worst, float(values.min()))
-        return worst
-
-    def _mapped_inputs(self, x: np.ndarray, p: np.ndarray) -> tuple:
-        """(z, paths, look, q_start) of every step, side by side (one column per step)."""
-        ts = self.time_steps
-        Z = self._z(x)
-        paths, look = self._paths_matrix(p), p[-3:]
-        return (Z.T, paths.T, np.broadcast_to(look[:, None], (3, ts)),
-                np.broadcast_to(self.q_initial[:, None], (self.model.n_dof, ts)))
-
-    def evaluate(self, x: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """Scaled objective, constraint vector and the unscaled weighted terms at ``x``."""
-        terms, ga, gl = self._value_native(*self._mapped_inputs(x, p))
-        total = np.sum(self._step_weights * terms, axis=1)
-        g = np.vstack([ga, gl]).ravel(order="F")[self._rows_kept]
-        return p[-4] * float(total.sum()), g, total
-
-    def derivatives(self, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple:
-        """f, ∇f, g, ∂g/∂x and the (structured, Gauss–Newton for torques) Hessian of the
-        Lagrangian f + λᵀg at ``x``."""
-        nf, R, ts = self.n_free, self.n_rows, self.time_steps
-        n_a, n_l = len(self._step_layout[0]), len(self._step_layout[3])
-        rows = self._rows_kept
-        scale = p[-4]
-        W = scale * self._step_weights                               # (n_obj, ts)
-        lam_flat = np.zeros((n_a + n_l) * ts)
-        lam_flat[rows] = lam
-        lam_steps = lam_flat.reshape(ts, n_a + n_l).T
-        terms, ga, gl, gz, Ja, Jl, H, _, Jr = self._step_native(
-            *self._mapped_inputs(x, p), W, lam_steps[:n_a], lam_steps[n_a:])
-        f = float(np.sum(W * terms))
-        grad_z = gz.T                                                # (ts, 3 nf)
-        H = H.reshape(nf, ts, 2, nf)
-        hess_measures = H[:, :, 0, :].transpose(1, 0, 2)            # (ts, nf, nf)
-        hess_q = H[:, :, 1, :].transpose(1, 0, 2)
-        if self._has_posture_terms:
-            # Posture measures: convexify each step's whole Hessian of the Lagrangian (clip
-            # negative eigenvalues; the joint-limit penalties are concave in places). With
-            # torque terms only, the constraints' curvature is kept exact: measured on the
-            # benchmark reaches, each choice reaches the better optimum for its kind.
-            hess_q = hess_q + hess_measures
-            w_eig, V = np.linalg.eigh(0.5 * (hess_q + hess_q.transpose(0, 2, 1)))
-            hess_q = np.matmul(V * np.maximum(w_eig, 0.0)[:, None, :], V.transpose(0, 2, 1))
-        # chain rule through the constant basis matrices: x index = r + R·a
-        NS = self._NS_stack                                          # (3, ts, R)
-        KK = self._basis_products                                    # (3, 3, ts, R·R)
-        G = sum(NS[d].T @ grad_z[:, d * nf:(d + 1) * nf] for d in range(3))   # (R, nf)
-        grad = np.ravel(G, order="F")
-        Jz = np.concatenate([Ja.reshape(n_a, ts, 3 * nf).transpose(1, 0, 2),
-                             Jl.reshape(n_l, ts, 3 * nf).transpose(1, 0, 2)],
-                            axis=1).reshape(ts * (n_a + n_l), 3 * nf)[rows]
-        steps = self._row_steps
-        J = np.zeros((len(Jz), nf, R))
-        for d in range(3):
-            J += Jz[:, d * nf:(d + 1) * nf, None] * NS[d][steps][:, None, :]
-        J_blocks = J.reshape(len(Jz), nf * R)
-        H = np.zeros((nf, R, nf, R))
-        H += (KK[0, 0].T @ hess_q.reshape(ts, nf * nf)).reshape(R, R, nf, nf).transpose(
-            2, 0, 3, 1)
-        if self._n_residual:
-            wt = W[[k for k, o in enumerate(self.objectives) if isinstance(o, TorqueEffort)]]
-            wt = np.sum(wt, axis=0)                                  # (ts,)
-            Jr_steps = Jr.reshape(self._n_residual, ts, 3 * nf).transpose(1, 0, 2)
-            gn = 2.0 * wt[:, None, None] * np.einsum("jra,jrb->jab", Jr_steps, Jr_steps)
-            for d in range(3):
-                for e in range(3):
-                    block = gn[:, d * nf:(d + 1) * nf, e * nf:(e + 1) * nf].reshape(ts, nf * nf)
-                    H += (KK[d, e].T @ block).reshape(R, R, nf, nf).transpose(2, 0, 3, 1)
-        H = H.reshape(nf * R, nf * R)
-        g = np.vstack([ga, gl]).ravel(order="F")[rows]
-        return f, grad, g, J_blocks, 0.5 * (H + H.T)
-
-    # ------------------------------------------------------------------ solving
-    def paths(self, targets: Mapping[str, Any] | None = None) -> dict[str, MinimumJerkPath]:
-        """The end-effector paths for these targets (validated)."""
-        values = dict(self.default_targets)
-        keys = [_task_key(r) for r in self.reaches]
-        for key, value in (targets or {}).items():
-            if key not in keys:
-                raise UnknownNameError("target", key, keys)
-            values[key] = np.array(_vector3(value, f"target for {key!r}"))
-        missing = [k for k in keys if k not in values]
-        if missing:
-            raise ProblemError(f"no target position given for {missing}; pass "
-                               f"solve(targets={{{missing[0]!r}: (x, y, z)}}) in metres.")
-        return {k: MinimumJerkPath.between(self.start_positions[k], values[k],
-                                           self.via.get(k, ()), smooth=not self.stop_at_via)
-                for k in keys}
-
-    def _parameters(self, paths: Mapping[str, MinimumJerkPath], scale: float,
-                    contacts: np.ndarray | None = None) -> np.ndarray:
-        per_step = [paths[_task_key(r)].evaluate(self.s) for r in self.reaches]
-        if self._n_contact:
-            per_step.append(contacts if contacts is not None else self.contact_parameters(
-                np.tile(self.q_initial, (self.time_steps, 1))))
-        blocks = [np.hstack(per_step).ravel()] if per_step else []
-        look = self.look_at if self.look_at is not None else (
-            paths[_task_key(self.reaches[0])].points[-1] if self.reaches
-            else np.array([1.0, 0, 1.6]))
-        return np.concatenate(blocks + [[scale], look])
-
-    def initial_guess(self, paths: Mapping[str, MinimumJerkPath]) -> np.ndarray:
-        """Design variables that track the paths by damped least-squares IK from the start
-        posture, fitted by the splines (least squares) and clipped to the limits."""
+        Args:
+            P: Per-step parameters (:meth:`step_parameters`).
+            track: The compiled error function to use (a session's); default the problem's.
+        """
+        track = self._track_native if track is None else track
         nf, ts = self.n_free, self.time_steps
         lower = self.model.lower[self.free_indices]
         upper = self.model.upper[self.free_indices]
+        span = upper - lower
+        G, rows = self._guess_targets(P)
         q = self.q_initial[self.free_indices].copy()
-        targets = np.hstack([paths[_task_key(r)].evaluate(self.s) for r in self.reaches]) if \
-            self.reaches else np.zeros((ts, 0))
         Q = np.empty((ts, nf))
         Q[0] = q
-        span = upper - lower
         for j in range(1, ts):
-            for _ in range(2):
-                pos, J = self._track(q, self.q_initial)
-                e = targets[j] - pos.ravel()
-                Jw = J * span                       # scale columns by the joint ranges
-                step = Jw.T @ np.linalg.solve(Jw @ Jw.T + 1e-4 * np.eye(len(e)), e)
-                q = np.clip(q + span * step, lower, upper)
+            chosen = rows[j]
+            if chosen.size:
+                for _ in range(2):
+                    e, J = (np.array(v) for v in track(q, G[j], self.q_initial))
+                    e, J = e.ravel()[chosen], J[chosen]
+                    Jw = J * span                       # scale columns by the joint ranges
+                    step = -Jw.T @ np.linalg.solve(Jw @ Jw.T + 1e-4 * np.eye(len(e)), e)
+                    q = np.clip(q + span * step, lower, upper)
             Q[j] = q
         rhs = Q - np.outer(self._N[0] @ self._fixed_rows, self.q_initial[self.free_indices])
         X, *_ = np.linalg.lstsq(self._N[0] @ self._S, rhs, rcond=None)
         x = np.ravel(X, order="F")
         return np.clip(x, self._lbx, self._ubx)
 
+    def _guess_targets(self, P: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+        """Per-step parameters for the initial guess and the error rows tracked at each step."""
+        G = np.array(P)
+        rows: list[list[int]] = [[] for _ in range(self.time_steps)]
+        offset = 0
+        for key, size, _, mask in self._errors:
+            steps = np.flatnonzero(mask)
+            if key in self._followers:
+                tracked = np.arange(1, self.time_steps)
+            else:
+                tracked = np.arange(1, int(steps[-1]) + 1)
+                entry = self._params.find(key, "target")
+                if entry is not None and key in self._starts:
+                    start, goal = self._starts[key], P[0, entry.rows]
+                    reach_at = max(float(self.times[steps[0]]), 1e-9)
+                    share = minimum_jerk_profile(np.clip(self.times / reach_at, 0.0, 1.0))
+                    G[:, entry.rows] = start + np.outer(share, goal - start)
+            for j in tracked:
+                rows[int(j)].extend(range(offset, offset + size))
+            offset += size
+        return G, [np.array(r, dtype=int) for r in rows]
+
+    # ------------------------------------------------------------------ solving
     def solve(self, targets: Mapping[str, Any] | None = None, *,
               options: MotionOptions | None = None, initial_guess: Any = None,
-              allow_failure: bool = False) -> MotionResult:
-        """Predict the motion to these targets.
+              allow_failure: bool = False, orientations: Mapping[str, Any] | None = None,
+              values: Mapping[str, Mapping[str, Any]] | None = None,
+              look_at: Any = None) -> MotionResult:
+        """Predict the motion to these targets (with the calling thread's default session).
 
         Args:
             targets: ``{key: (x, y, z)}`` [m]; defaults from the problem.
@@ -722,71 +800,34 @@ class MotionProblem:
             initial_guess: Design variables (``n_variables``,) or a previous
                 :class:`MotionResult`; default an IK track of the paths.
             allow_failure: Return a non-converged result instead of raising.
+            orientations: ``{key: direction}`` for orientation tasks.
+            values: ``{task key: {parameter name: value}}`` for other task parameters.
+            look_at: The point the vision measure looks at [m].
 
         Raises:
             NotConverged: the motion could not be found; the message lists the time steps
                 whose path (or other) constraints are not met, ``.result`` holds the motion.
 
-        Thread-safe: calls from several threads on one problem run one after the other.
+        The same call gives the same motion, whatever was solved before and in whichever
+        thread (each thread solves with its own session).
         """
-        with self._lock:
-            return self._solve(targets, options, initial_guess, allow_failure)
+        return self.default_session().solve(
+            targets, options=options, initial_guess=initial_guess, allow_failure=allow_failure,
+            orientations=orientations, values=values, look_at=look_at)
 
-    def _solve(self, targets: Mapping[str, Any] | None, options: MotionOptions | None,
-               initial_guess: Any, allow_failure: bool) -> MotionResult:
-        options = options or MotionOptions()
-        started = time.perf_counter()
-        paths = self.paths(targets)
-        if initial_guess is None:
-            x0 = self.initial_guess(paths)
-        elif isinstance(initial_guess, MotionResult):
-            P = initial_guess.control_points[:, self.free_indices]
-            if P.shape[0] != self.basis.n_control:
-                raise ProblemError(f"initial_guess has {P.shape[0]} control points; this "
-                                   f"problem uses {self.basis.n_control}.")
-            rows = [int(np.flatnonzero(self._S[:, c])[0]) for c in range(self.n_rows)]
-            x0 = np.ravel(P[rows], order="F")
-        else:
-            x0 = np.asarray(initial_guess, dtype=float)
-            if x0.shape != (self.n_variables,):
-                raise ProblemError(f"initial_guess has shape {x0.shape}; expected "
-                                   f"({self.n_variables},).")
-        x0 = np.clip(x0, self._lbx, self._ubx)
-        p = self._parameters(paths, 1.0)
-        f0, _, _ = self.evaluate(x0, p)
-        p[-4] = 1.0 / max(abs(f0), 1e-12)
-        from vitruvian.motion.sqp import structured_sqp
+    def evaluate(self, x: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Scaled objective, constraint vector and the unscaled weighted terms at ``x``
+        (with the calling thread's default session)."""
+        return self.default_session().evaluate(x, p)
 
-        if self._n_contact:        # linearised at the start guess's postures, not the start's
-            p = self._parameters(paths, p[-4], self.contact_parameters(self.step_postures(x0)))
-        outcome = structured_sqp(self, x0, p, max_iterations=options.max_iterations,
-                                 tolerance=options.tolerance)
-        rounds = 1
-        while self._n_contact and outcome.converged and rounds < 6:
-            # re-query the mesh at the solution; re-solve from it until every sphere is clear
-            postures = self.step_postures(np.clip(outcome.x, self._lbx, self._ubx))
-            contacts = self.contact_parameters(postures)
-            if self._contact_clearance(postures, contacts) >= -1e-4:
-                break
-            p = self._parameters(paths, p[-4], contacts)
-            outcome = structured_sqp(self, np.clip(outcome.x, self._lbx, self._ubx), p,
-                                     max_iterations=options.max_iterations,
-                                     tolerance=options.tolerance)
-            rounds += 1
-        x = np.clip(outcome.x, self._lbx, self._ubx)
-        message = outcome.message + (f" (mesh contacts re-queried {rounds - 1}×)"
-                                     if rounds > 1 else "")
-        status = Status.CONVERGED if outcome.converged else (
-            Status.MAX_ITERATIONS if outcome.message == "maximum iterations" else Status.FAILED)
-        stats = {"iter_count": outcome.iterations}
-        result = self._result(x, p, paths, status, int(stats["iter_count"]),
-                              started, message)
-        warnings = self.collision_warnings(result.q)
-        if warnings:       # whole-body clearance: never silent about a part left inside
-            result = replace(result, message=result.message + "; " + "; ".join(warnings))
-        if not result.status.ok and not allow_failure:
-            raise NotConverged(self.failure_text(result), result)
-        return result
+    def derivatives(self, x: np.ndarray, p: np.ndarray, lam: np.ndarray) -> tuple:
+        """f, ∇f, g, ∂g/∂x and the structured Hessian of the Lagrangian at ``x`` (with the
+        calling thread's default session)."""
+        return self.default_session().derivatives(x, p, lam)
+
+    def torques(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """Joint torques (ts, n_dof) [N·m] of a motion with this problem's loads and support."""
+        return self.default_session().torques(q, dq, ddq)
 
     def ipopt_reference(self, targets: Mapping[str, Any] | None = None, *,
                         tolerance: float = 1e-8) -> dict[str, Any]:
@@ -798,26 +839,31 @@ class MotionProblem:
             ``{"objective", "iterations", "wall_time" [s], "success"}``; the objective is
             unscaled, as :attr:`MotionResult.objective`.
         """
-        paths = self.paths(targets)
-        x0 = self.initial_guess(paths)
-        p = self._parameters(paths, 1.0)
-        f0, _, _ = self.evaluate(x0, p)
+        import time
+
+        session = self.session()
+        P, _ = self.step_parameters(targets)
+        x0 = session.initial_guess(P)
+        P = self.with_contacts(P, self.step_postures(x0))
+        f0, _, _ = session.evaluate(x0, self.pack(P, 1.0))
         nf, rows, ts = self.n_free, self.n_rows, self.time_steps
         x = casadi.SX.sym("x", self.n_variables)
         X = casadi.reshape(x, rows, nf)
         q0 = self.q_initial[self.free_indices]
         Z = [casadi.mtimes(casadi.DM(NS), X) + casadi.DM(np.outer(N0, q0))
              for NS, N0 in zip(self._NS, self._N0, strict=True)]
-        P, look = self._paths_matrix(p), p[-3:]
         f = casadi.SX(0)
         g: list[Any] = []
+        m = self._n_rows_step
         for j in range(ts):
-            z = casadi.vertcat(Z[0][j, :].T, Z[1][j, :].T, Z[2][j, :].T)
-            terms, ga, gl = self._step_value(z, P[j], look, self.q_initial)
+            zj = casadi.vertcat(Z[0][j, :].T, Z[1][j, :].T, Z[2][j, :].T)
+            terms, gj = self._step_value(zj, P[j], self.q_initial)
             f += casadi.dot(casadi.DM(self._step_weights[:, j]), terms) / f0
-            g += [ga] + ([gl] if j > 0 else [])
+            keep = [int(r - j * m) for r in self._rows_kept if j * m <= r < (j + 1) * m]
+            if keep:
+                g.append(gj[keep])
         solver = casadi.nlpsol("vt_motion_reference", "ipopt",
-                               {"x": x, "f": f, "g": casadi.vertcat(*g)},
+                               {"x": x, "f": f, "g": casadi.vertcat(*g) if g else casadi.SX(0, 1)},
                                {"ipopt.print_level": 0, "print_time": 0,
                                 "ipopt.tol": float(tolerance)})
         started = time.perf_counter()
@@ -831,89 +877,33 @@ class MotionProblem:
         parts = []
         for key, steps in result.infeasible_steps.items():
             shown = ", ".join(str(s) for s in steps[:12]) + (" ..." if len(steps) > 12 else "")
-            worst = float(np.max(result.path_errors[key])) if key in result.path_errors else 0.0
-            if key.startswith("path:"):
-                name = key[5:]
-                worst = float(np.max(result.path_errors[name]))
-                parts.append(f"the path of {name!r} cannot be met at time steps {shown} of "
+            if key.startswith(("path:", "target:")):
+                kind, name = key.split(":", 1)
+                worst = float(np.max(np.asarray(result.path_errors[name])[steps])) \
+                    if name in result.path_errors else 0.0
+                what = "path" if kind == "path" else "target"
+                parts.append(f"the {what} of {name!r} cannot be met at time steps {shown} of "
                              f"{self.time_steps} (worst {worst * 1000:.1f} mm off)")
             else:
                 parts.append(f"{key} constraints violated at time steps {shown}")
         detail = "; ".join(parts) if parts else result.message
         return f"motion {result.status.value} ({result.message}): {detail}"
 
-    def _step_function(self) -> Any:
-        """Compiled report of every step in one call: torques (n_dof, ts) [N·m], ground force
-        and moment from (q, dq, ddq) side by side (one column per step)."""
-        if self._step_fn is None:
-            from vitruvian._codegen import mapped_native_function
+    def collision_warnings(self, postures: np.ndarray) -> list[str]:
+        """One line per body segment inside an obstacle (deeper than 1 mm) at some step of
+        the motion (every body sphere is checked, free or not)."""
+        from vitruvian.posture.spheres import collisions
 
-            n = self.model.n_dof
-            q, dq, ddq = (casadi.SX.sym(name, n) for name in ("q", "dq", "ddq"))
-            kin = Kinematics(self.model, q)
-            tau, f, m = self._dynamics(q, dq, ddq, kin)
-            self._step_fn = mapped_native_function(casadi.Function(
-                "vt_motion_report", [q, dq, ddq], [tau, f, m]), self.time_steps,
-                optimisation="-O1")
-        return self._step_fn
-
-    def torques(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
-        """Joint torques (ts, n_dof) [N·m] of a motion with this problem's loads and support."""
-        q, dq, ddq = (np.atleast_2d(v) for v in (q, dq, ddq))
-        if q.shape[0] == self.time_steps:
-            with self._lock:
-                report = self._step_function()
-                if report.native:
-                    tau, _, _ = report(q.T, dq.T, ddq.T)
-                    return np.array(tau.T)
-        kin = Kinematics(self.model, q)
-        tau, _, _ = self._dynamics(q, dq, ddq, kin)
-        return np.asarray(tau)
-
-    def _result(self, x: np.ndarray, p: np.ndarray, paths: Mapping[str, MinimumJerkPath],
-                status: Status, iterations: int, started: float, message: str) -> MotionResult:
-        model = self.model
-        P = self.control_points(x)
-        q, dq, ddq = (N @ P for N in self._N)
-        _, g, terms = self.evaluate(x, p)
-        # Path errors (numerically, all steps).
-        kin = Kinematics(model, q)
-        errors = {_task_key(r): np.linalg.norm(np.asarray(r.position(kin)) -
-                                               paths[_task_key(r)].evaluate(self.s), axis=-1)
-                  for r in self.reaches}
-        violation = np.maximum(self._lbg - g, g - self._ubg) if g.size else np.zeros(0)
-        bad: dict[str, list[int]] = {}
-        for k in np.flatnonzero(violation > 1e-3):
-            kind, step = self._kinds[k]
-            if kind.startswith("path:"):
-                continue
-            bad.setdefault(kind, [])
-            if step not in bad[kind]:
-                bad[kind].append(int(step))
-        for key, err in errors.items():
-            if self.path_mode == "end":
-                err = np.where(np.arange(len(err)) == len(err) - 1, err, 0.0)
-            steps = np.flatnonzero(err > self.path_tolerance * (1 + 1e-3)).tolist()
-            if steps:
-                bad[f"path:{key}"] = steps
-        max_violation = float(np.max(violation, initial=0.0))
-        feasible = not bad
-        if status.ok and not feasible:
-            status = Status.FAILED
-            message += f" (constraint violation {max_violation:.3g})"
-        elif not status.ok and feasible:
-            status = Status.ACCEPTABLE      # every constraint met; objective not fully settled
-            message += " (all constraints met)"
-        if not status.ok and any(k.startswith("path:") for k in bad):
-            status = Status.INFEASIBLE
-        tau = self.torques(q, dq, ddq)
-        unweighted = {o.name: float(v) for o, v in zip(self.objectives, terms, strict=True)}
-        return MotionResult(
-            status=status, times=self.times, q=q, dq=dq, ddq=ddq, control_points=P,
-            duration=self.duration, basis=self.basis, dof_names=model.dof_names, tau=tau,
-            path_errors=errors, objective=float(np.sum(terms)), costs=unweighted,
-            max_violation=max_violation, infeasible_steps=bad if not status.ok else {},
-            iterations=iterations, wall_time=time.perf_counter() - started, message=message)
+        if not self.obstacles:
+            return []
+        spheres = self.spheres or body_spheres(self.model)
+        worst: dict[tuple[str, int], tuple[float, list[int]]] = {}
+        for j, q in enumerate(np.atleast_2d(postures)):
+            for c in collisions(self.model, q, spheres, self.obstacles):
+                depth, steps = worst.get((c.segment, c.obstacle), (0.0, []))
+                worst[(c.segment, c.obstacle)] = (max(depth, c.depth), steps + [j])
+        return [f"{segment} is {depth * 1000:.0f} mm inside obstacle {m} at steps "
+                f"{steps[0]}–{steps[-1]}" for (segment, m), (depth, steps) in worst.items()]
 
 
 def _dot(a: Any, b: Any) -> Any:
@@ -930,17 +920,14 @@ def _cross(a: Any, b: Any) -> Any:
 
 def frame_measures(model: Model, q: np.ndarray, *, dofs: Any = None, q_initial: Any = None,
                    look_at: Any = None) -> dict[str, np.ndarray]:
-    """The five posture measures at every frame (ts,) (batched numpy)."""
+    """The reported posture measures (:data:`vitruvian.measures.REPORTED_MEASURES`) at every
+    frame, ``{name: (ts,)}`` (batched numpy)."""
+    q = np.asarray(q, dtype=float)
     q_initial = model.neutral if q_initial is None else np.asarray(q_initial, dtype=float)
-    look = np.array([1.0, 0.0, 1.6]) if look_at is None else np.asarray(look_at, dtype=float)
-    return {
-        "discomfort": np.asarray(measures.discomfort(model, q, dofs=dofs)),
-        "joint_displacement": np.asarray(measures.joint_displacement(model, q, dofs=dofs)),
-        "effort": np.asarray(measures.effort(model, q, np.broadcast_to(q_initial, q.shape),
-                                             dofs=dofs)),
-        "delta_potential_energy": np.asarray(measures.delta_potential_energy(model, q)),
-        "vision": np.asarray(measures.vision(model, q, look)),
-    }
+    values = measures.reported_measures(model, q, dofs=dofs,
+                                        q_initial=np.broadcast_to(q_initial, q.shape),
+                                        look_at=look_at)
+    return {name: np.asarray(v) for name, v in values.items()}
 
 
-__all__ = ["DEFAULT_TORQUE_LIMIT", "MotionProblem", "frame_measures"]
+__all__ = ["DEFAULT_TORQUE_LIMIT", "FOOT_POINTS", "MotionProblem", "frame_measures"]

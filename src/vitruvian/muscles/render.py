@@ -50,8 +50,8 @@ def _tube(points: np.ndarray, radius: float, sides: int) -> tuple[np.ndarray, np
 
 def muscle_meshes(geometry: Any, q: Any, activations: Any, *, radius: float = 0.0035,
                   sides: int = 8) -> list[Any]:
-    """One tube :class:`~vitruvian.skin.render.SceneMesh` per line, coloured by activation."""
-    from vitruvian.skin.render import SceneMesh, vertex_normals
+    """One tube :class:`~vitruvian.render.SceneMesh` per line, coloured by activation."""
+    from vitruvian.render import SceneMesh, vertex_normals
 
     meshes = []
     for P, a in zip(geometry.path_points(q).values(), np.asarray(activations, float),
@@ -66,7 +66,7 @@ def muscle_meshes(geometry: Any, q: Any, activations: Any, *, radius: float = 0.
 def bone_meshes(model: Any, q: Any, *, radius: float = 0.009) -> list[Any]:
     """Grey tubes along the segments (origin to tip) of the trunk, arms and legs."""
     from vitruvian.kinematics import segment_poses
-    from vitruvian.skin.render import SceneMesh, vertex_normals
+    from vitruvian.render import SceneMesh, vertex_normals
 
     poses = segment_poses(model, np.asarray(q, dtype=float))
     meshes = []
@@ -95,7 +95,7 @@ def render_muscles(geometry: Any, q: Any, activations: Any, path: str | Path, *,
         path: Output PNG. view: ``front``, ``side``, ``top`` or ``iso``.
         skin_opacity: > 0 also draws the skin, translucent (it hides lines behind it).
     """
-    from vitruvian.skin.render import render_meshes, skin_scene_mesh
+    from vitruvian.render import render_meshes, skin_scene_mesh
 
     model = geometry.model.skeleton.model
     q = np.asarray(q, dtype=float)

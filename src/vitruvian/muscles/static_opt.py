@@ -22,7 +22,6 @@ Nothing fails silently.
 
 from __future__ import annotations
 
-import enum
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -31,13 +30,7 @@ from typing import Any
 import numpy as np
 
 from vitruvian.errors import NotConverged, ProblemError
-
-
-class Status(enum.Enum):
-    CONVERGED = "converged"          # every torque met by muscles alone
-    RESERVES = "reserves"            # met, but reserve actuators were needed somewhere
-    INFEASIBLE = "infeasible"        # some torque could not be met (no reserves allowed)
-    FAILED = "failed"                # the solver did not converge (see message)
+from vitruvian.status import Status
 
 
 @dataclass(frozen=True)

@@ -20,14 +20,12 @@ from __future__ import annotations
 
 import csv
 import difflib
-import json
 from collections.abc import Mapping
 from os import PathLike
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from vitruvian.errors import InputError
@@ -315,20 +313,10 @@ def load_profile(path: str | PathLike[str]) -> TaskProfile:
     Raises:
         InputError: Unreadable file, malformed YAML/JSON, or a bad field (named by its path).
     """
-    from vitruvian.io.atomic import read_text_file
+    from vitruvian.io.taskfile import read_data
 
     path = Path(path)
-    text = read_text_file(path, what="profile")
-    try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
-    except json.JSONDecodeError as err:
-        raise InputError(f"profile {path.name!r}: not valid JSON: line {err.lineno}, column "
-                         f"{err.colno}: {err.msg}.") from err
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        problem = getattr(err, "problem", None) or " ".join(str(err).split())
-        raise InputError(f"profile {path.name!r}: not valid YAML: {where}{problem}.") from err
+    data = read_data(path, what="profile")
     if not isinstance(data, dict):
         raise InputError(f"profile {path.name!r}: expected a mapping with 'person' and "
                          f"'phases'; got {type(data).__name__}.")

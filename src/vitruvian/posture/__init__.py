@@ -22,6 +22,7 @@ from vitruvian.posture.objectives import (
 )
 from vitruvian.posture.problem import PostureProblem, measure_values
 from vitruvian.posture.result import PostureResult, SolverOptions, Status
+from vitruvian.posture.session import PostureSession
 from vitruvian.posture.tasks import (
     BoxObstacle,
     CapsuleObstacle,
@@ -43,6 +44,7 @@ __all__ = [
     "PlaneObstacle",
     "PostureProblem",
     "PostureResult",
+    "PostureSession",
     "Reach",
     "SolverOptions",
     "SphereObstacle",

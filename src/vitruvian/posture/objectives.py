@@ -1,8 +1,9 @@
 """Objectives of a posture problem: weighted human performance measures
 (Abdel-Malek et al. 2006, §3.1).
 
-Each objective wraps one measure of :mod:`vitruvian.measures` with a weight; a problem
-minimises the weighted sum (Marler & Arora 2004). Names are the task-file keys.
+Each objective is a :class:`vitruvian.measures.Measure` with a weight; a problem minimises the
+weighted sum (Marler & Arora 2004). Names are the task-file keys. The five Santos measures live
+in :mod:`vitruvian.measures.core` (re-exported here); the human-like measure is defined here.
 """
 
 from __future__ import annotations
@@ -12,80 +13,23 @@ from typing import Any, ClassVar
 
 from vitruvian import measures
 from vitruvian.errors import ProblemError
+from vitruvian.measures.core import (
+    MEASURES,
+    DeltaPotentialEnergy,
+    Discomfort,
+    Effort,
+    JointDisplacement,
+    Measure,
+    Vision,
+    measure_class,
+    register_measure,
+)
+from vitruvian.model import Model
 
 
+@register_measure
 @dataclass(frozen=True)
-class _Objective:
-    weight: float = 1.0
-    name: ClassVar[str] = ""
-    #: Internal factor that brings the measure's curvature near 1 for the solver; the
-    #: reported objective and costs are unscaled.
-    solver_scale: ClassVar[float] = 1.0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.weight, (int, float)) or not self.weight > 0:
-            raise ProblemError(f"weight of {self.name!r} must be a positive number; got "
-                               f"{self.weight!r}.")
-
-    def value(self, model, q, *, dofs, q_initial, look_at) -> Any:  # pragma: no cover
-        raise NotImplementedError
-
-
-@dataclass(frozen=True)
-class JointDisplacement(_Objective):
-    """Σ w_i (q_i − q_i^N)² over the free DOFs (Abdel-Malek et al. 2006, Eq. 5), w_i = 1/Δ_i²."""
-
-    name: ClassVar[str] = "joint_displacement"
-
-    def value(self, model, q, *, dofs, q_initial, look_at):
-        return measures.joint_displacement(model, q, dofs=dofs)
-
-
-@dataclass(frozen=True)
-class Effort(_Objective):
-    """Σ w_i (q_i − q_i^0)² from the initial posture over the free DOFs."""
-
-    name: ClassVar[str] = "effort"
-
-    def value(self, model, q, *, dofs, q_initial, look_at):
-        return measures.effort(model, q, q_initial, dofs=dofs)
-
-
-@dataclass(frozen=True)
-class DeltaPotentialEnergy(_Objective):
-    """Σ (m_k g Δh_k)² [J²] over the segments (Abdel-Malek et al. 2006, §3.1.2)."""
-
-    name: ClassVar[str] = "delta_potential_energy"
-    solver_scale: ClassVar[float] = 1e-2
-
-    def value(self, model, q, *, dofs, q_initial, look_at):
-        return measures.delta_potential_energy(model, q)
-
-
-@dataclass(frozen=True)
-class Discomfort(_Objective):
-    """Marler's discomfort over the free DOFs (Abdel-Malek & Arora 2013, Eqs. 3.13–3.16)."""
-
-    name: ClassVar[str] = "discomfort"
-    solver_scale: ClassVar[float] = measures.DISCOMFORT_G
-
-    def value(self, model, q, *, dofs, q_initial, look_at):
-        return measures.discomfort(model, q, dofs=dofs)
-
-
-@dataclass(frozen=True)
-class Vision(_Objective):
-    """Vision: acuity of the looked-at point, neck-limit penalty, head tilt
-    (Abdel-Malek et al. 2006, Eq. 6)."""
-
-    name: ClassVar[str] = "vision"
-
-    def value(self, model, q, *, dofs, q_initial, look_at):
-        return measures.vision(model, q, look_at)
-
-
-@dataclass(frozen=True)
-class HumanLike(_Objective):
+class HumanLike(Measure):
     """The human-like measure (:func:`vitruvian.measures.human_like`): discomfort with a
     moving shoulder girdle that follows the scapulohumeral rhythm, and a share of the
     displacement from the initial posture. The default objective of a posture problem;
@@ -117,26 +61,23 @@ class HumanLike(_Objective):
             raise ProblemError(f"initial_share of 'human_like' must be within [0, 1]; got "
                                f"{self.initial_share!r}.")
 
-    def value(self, model, q, *, dofs, q_initial, look_at):
-        return measures.human_like(model, q, q_initial, girdle_weight=self.girdle_weight,
+    def value(self, model: Model, q: Any, *, dofs: Any, q_initial: Any, look_at: Any) -> Any:
+        return measures.human_like(model, q, model.neutral if q_initial is None else q_initial,
+                                   girdle_weight=self.girdle_weight,
                                    initial_share=self.initial_share,
                                    elevation_rhythm=self.elevation_rhythm,
                                    limit_weight=self.limit_weight,
                                    girdle_limit_weight=self.girdle_limit_weight, dofs=dofs)
 
 
-OBJECTIVES: dict[str, type[_Objective]] = {
-    cls.name: cls for cls in (JointDisplacement, Effort, DeltaPotentialEnergy, Discomfort, Vision,
-                              HumanLike)
-}
+#: The measures known by name (the same dict as :data:`vitruvian.measures.MEASURES`).
+OBJECTIVES: dict[str, type[Measure]] = MEASURES
 
 
-def objective_from_name(name: str, weight: float) -> _Objective:
-    if name not in OBJECTIVES:
-        import difflib
+def objective_from_name(name: str, weight: float) -> Measure:
+    """The registered measure ``name`` with this weight (task files)."""
+    return measure_class(name)(weight=weight)
 
-        close = difflib.get_close_matches(name, list(OBJECTIVES), n=1)
-        hint = f" Did you mean {close[0]!r}?" if close else ""
-        raise ProblemError(f"unknown measure {name!r}.{hint} Expected one of "
-                           f"{', '.join(OBJECTIVES)}.")
-    return OBJECTIVES[name](weight=weight)
+
+__all__ = ["OBJECTIVES", "DeltaPotentialEnergy", "Discomfort", "Effort", "HumanLike",
+           "JointDisplacement", "Measure", "Vision", "objective_from_name"]

@@ -14,6 +14,7 @@ import numpy as np
 from vitruvian.errors import MissingDependency
 from vitruvian.kinematics import Kinematics
 from vitruvian.model import Model
+from vitruvian.render import obstacle_triangles
 
 _VIEWS = {"iso": (20, -60), "front": (0, 0), "side": (0, -90), "top": (90, -90)}
 
@@ -27,7 +28,7 @@ def _draw_triangles(ax: Any, obstacle: Any) -> np.ndarray:
     # mpl_toolkits (matplotlib's 3-D toolkit) ships no py.typed marker
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # type: ignore[import-untyped]
 
-    vertices, faces = obstacle.triangles()
+    vertices, faces = obstacle_triangles(obstacle)
     vertices, faces = np.asarray(vertices, dtype=float), np.asarray(faces)
     if len(faces) > MAX_DRAWN_TRIANGLES:      # every k-th triangle: the shape stays readable
         faces = faces[::int(np.ceil(len(faces) / MAX_DRAWN_TRIANGLES))]

@@ -25,7 +25,10 @@ class SolverOptions:
     """Solver settings.
 
     Attributes:
-        solver: "auto" (the fast compiled SQP when it converges, else IPOPT), "sqp" or "ipopt".
+        solver: "auto" (warm starts: the SQP when it converges, else IPOPT; cold: IPOPT),
+            "compiled" (as auto, with the SQP whose whole iteration runs in generated C,
+            :class:`vitruvian.solvers.CompiledSQP`; the Python SQP where no C compiler is
+            found), "sqp" (the SQP only) or "ipopt".
         max_iterations: Iteration limit of the main solve.
         tolerance: Optimality tolerance (IPOPT ``tol``).
         constraint_tolerance: Largest accepted constraint violation [m for reach].
@@ -42,7 +45,7 @@ class SolverOptions:
             still get the closest-posture solve. For sweeps that record only the status.
     """
 
-    solver: Literal["auto", "sqp", "ipopt"] = "auto"
+    solver: Literal["auto", "compiled", "sqp", "ipopt"] = "auto"
     max_iterations: int = 300
     tolerance: float = 1e-9
     constraint_tolerance: float = 1e-7
@@ -56,9 +59,9 @@ class SolverOptions:
     def __post_init__(self) -> None:
         from vitruvian.errors import ProblemError
 
-        if self.solver not in ("auto", "sqp", "ipopt"):
-            raise ProblemError(f"solver {self.solver!r} is not known; expected auto, sqp or "
-                               f"ipopt.")
+        if self.solver not in ("auto", "compiled", "sqp", "ipopt"):
+            raise ProblemError(f"solver {self.solver!r} is not known; expected auto, "
+                               f"compiled, sqp or ipopt.")
         if not isinstance(self.starts, int) or self.starts < 1:
             raise ProblemError(f"starts must be a whole number ≥ 1; got {self.starts!r}.")
         if self.max_iterations < 1 or self.tolerance <= 0 or self.constraint_tolerance <= 0:
@@ -82,7 +85,7 @@ class PostureResult:
         max_violation: Largest constraint residual (reach [m], orientation, clearance [m]).
         iterations: Solver iterations (the closest-posture solve included).
         wall_time: [s].
-        solver: Which solver produced the answer ("sqp" or "ipopt").
+        solver: Which solver produced the answer ("sqp", "compiled SQP" or "ipopt").
         message: The solver's own words.
         extra_dofs: DOFs outside the free set that were moved to clear a non-free body part
             out of an obstacle (whole-body clearance), e.g. ``("pelvis_tz",)``.

@@ -16,6 +16,7 @@ from __future__ import annotations
 import casadi
 import numpy as np
 
+from vitruvian import _backend as B
 from vitruvian._codegen import native_function
 from vitruvian._qp import WarmStartedQP
 from vitruvian._sqp import Iterate, SQPOutcome, SQPSettings, sqp
@@ -28,6 +29,11 @@ class DenseSQP:
 
     def __init__(self, nlp: dict, lbg: np.ndarray, ubg: np.ndarray, *, compile: bool = True,
                  name: str = "vt_sqp") -> None:
+        with B.SYMBOLIC_LOCK:
+            self._setup(nlp, lbg, ubg, compile, name)
+
+    def _setup(self, nlp: dict, lbg: np.ndarray, ubg: np.ndarray, compile: bool,
+               name: str) -> None:
         x, p, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
         ng = int(g.numel())
         lbg, ubg = np.asarray(lbg, float), np.asarray(ubg, float)

@@ -4,8 +4,8 @@ The skin is generated from the model (sex, percentile, stature, mass): sized imp
 primitives per segment, blended smoothly, meshed by marching cubes, smoothed and decimated
 (:mod:`~vitruvian.skin.shape`, :mod:`~vitruvian.skin.mesh`), bound to the skeleton by bone-heat
 weights (:mod:`~vitruvian.skin.weights`), posed by linear-blend or dual-quaternion skinning
-(:mod:`~vitruvian.skin.deform`) and drawn by a small software rasteriser
-(:mod:`~vitruvian.skin.render`) that needs no GPU or display.
+(:mod:`~vitruvian.skin.deform`) and drawn by the package's software rasteriser
+(:mod:`vitruvian.render`), which needs no GPU or display.
 
 Example (builds a skin, a few seconds)::
 
@@ -19,9 +19,17 @@ Optional dependencies (the ``skin`` extra): scikit-image (marching cubes) and
 fast-simplification (decimation); the renderer and the file writers need only numpy.
 """
 
-from vitruvian.skin.material import CLAY, SKIN, Material, skin_texture, texture_image
+from vitruvian.render import (
+    CLAY,
+    SKIN,
+    Material,
+    Picture,
+    render_meshes,
+    skin_texture,
+    texture_image,
+    write_png,
+)
 from vitruvian.skin.picture import render_posture, render_skin
-from vitruvian.skin.render import Picture, render_meshes, write_png
 from vitruvian.skin.shape import BIND_JOINTS, bind_posture
 from vitruvian.skin.skin import Skin, build_skin, default_cache_dir
 

@@ -13,6 +13,8 @@ from typing import Literal
 
 import numpy as np
 
+from vitruvian.geometry import quaternion_from_matrix
+
 Method = Literal["lbs", "dqs"]
 
 
@@ -30,30 +32,6 @@ def lbs(vertices: np.ndarray, joints: np.ndarray, weights: np.ndarray,
     return np.einsum("nij,nj->ni", blended[:, :, :3], vertices) + blended[:, :, 3]
 
 
-def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Unit quaternions (w, x, y, z) of rotation matrices (..., 3, 3) (Shepperd's method)."""
-    R = np.asarray(R)
-    m00, m11, m22 = R[..., 0, 0], R[..., 1, 1], R[..., 2, 2]
-    tr = m00 + m11 + m22
-    q = np.empty(R.shape[:-2] + (4,))
-    cands = np.stack([tr, m00, m11, m22], -1)
-    k = np.argmax(cands, -1)
-    s = np.sqrt(np.maximum(1.0 + 2.0 * np.take_along_axis(cands, k[..., None], -1)[..., 0]
-                           - tr, 1e-300)) * 2.0
-    # case 0: w largest
-    w0 = 0.25 * s
-    q0 = np.stack([w0, (R[..., 2, 1] - R[..., 1, 2]) / s, (R[..., 0, 2] - R[..., 2, 0]) / s,
-                   (R[..., 1, 0] - R[..., 0, 1]) / s], -1)
-    q1 = np.stack([(R[..., 2, 1] - R[..., 1, 2]) / s, 0.25 * s, (R[..., 0, 1] + R[..., 1, 0]) / s,
-                   (R[..., 0, 2] + R[..., 2, 0]) / s], -1)
-    q2 = np.stack([(R[..., 0, 2] - R[..., 2, 0]) / s, (R[..., 0, 1] + R[..., 1, 0]) / s, 0.25 * s,
-                   (R[..., 1, 2] + R[..., 2, 1]) / s], -1)
-    q3 = np.stack([(R[..., 1, 0] - R[..., 0, 1]) / s, (R[..., 0, 2] + R[..., 2, 0]) / s,
-                   (R[..., 1, 2] + R[..., 2, 1]) / s, 0.25 * s], -1)
-    q = np.choose(k[..., None], [q0, q1, q2, q3])
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
-
-
 def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     aw, ax, ay, az = np.moveaxis(a, -1, 0)
     bw, bx, by, bz = np.moveaxis(b, -1, 0)
@@ -65,7 +43,7 @@ def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def dual_quaternions(S: np.ndarray) -> np.ndarray:
     """Unit dual quaternions (B, 8) = (real wxyz, dual wxyz) of rigid transforms (B, 4, 4)."""
-    qr = _quat_from_matrix(S[:, :3, :3])
+    qr = quaternion_from_matrix(S[:, :3, :3])
     t = np.concatenate([np.zeros((len(S), 1)), S[:, :3, 3]], axis=1)
     qd = 0.5 * _qmul(t, qr)
     return np.concatenate([qr, qd], axis=1)

@@ -9,11 +9,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import vitruvian as vt
 from vitruvian.data import example_path
+from vitruvian.model import Model
 
 
-def write_demo(model: vt.Model, state: Any, out_dir: str | Path = "out", *,
+def write_demo(model: Model, state: Any, out_dir: str | Path = "out", *,
                name: str = "posture", scene: str | Path | dict | None = None,
                view: str = "iso") -> tuple[Path, Path]:
     """Render ``state`` (textured) to ``OUT/NAME.png`` and export ``OUT/NAME.glb``.
@@ -33,8 +33,10 @@ def write_demo(model: vt.Model, state: Any, out_dir: str | Path = "out", *,
 
 
 def main(out_dir: str | Path = "out") -> None:
-    model = vt.Model.from_anthropometry()
-    state = vt.io.read_posture(model, example_path("postures/cockpit.json"))
+    from vitruvian.io.posture_file import read_posture
+
+    model = Model.from_anthropometry()
+    state = read_posture(model, example_path("postures/cockpit.json"))
     png, glb = write_demo(model, state, out_dir, name="cockpit", view="side",
                           scene=example_path("postures/cockpit_scene.yaml"))
     print(f"wrote {png} and {glb}")

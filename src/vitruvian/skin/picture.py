@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from vitruvian.model import Model
-from vitruvian.skin.render import Picture, SceneMesh, render_meshes, skin_scene_mesh
+from vitruvian.render import Picture, SceneMesh, render_meshes, skin_scene_mesh
 from vitruvian.skin.skin import Skin, build_skin
 
 
@@ -49,7 +49,7 @@ def render_posture(model: Model, q: Any, *, skin: Skin | None = None, view: str 
         supersample: Anti-aliasing factor per axis.
 
     Returns:
-        The :class:`~vitruvian.skin.render.Picture`; ``.save(path)`` writes a PNG.
+        The :class:`~vitruvian.render.Picture`; ``.save(path)`` writes a PNG.
     """
     from vitruvian.skin.scene import read_scene, scene_meshes
 

@@ -126,9 +126,9 @@ def blended_face_rotations(joints: np.ndarray, weights: np.ndarray, faces: np.nd
                            S: np.ndarray) -> np.ndarray:
     """Per-face rotation (m, 3, 3): the normalised blend of the bones' rotation quaternions
     with the mean weights of the face's vertices (the face's local frame after skinning)."""
-    from vitruvian.skin.deform import _quat_from_matrix
+    from vitruvian.geometry import quaternion_from_matrix
 
-    q = _quat_from_matrix(S[:, :3, :3])                        # (B, 4)
+    q = quaternion_from_matrix(S[:, :3, :3])                        # (B, 4)
     n_bones = len(S)
     W = np.zeros((len(joints), n_bones))
     np.put_along_axis(W, joints, weights, axis=1)

@@ -1,18 +1,21 @@
-"""Scene objects for pictures: task targets and obstacles, read tolerantly from a task YAML.
+"""Scene objects for pictures: the targets and obstacles of a task file.
 
-Only what a picture needs is read (the posture package owns the full task format):
+The file is read by the one task-file reader, :mod:`vitruvian.io.taskfile` (posture, motion
+and zone tasks alike, with the same rules and errors as ``vitruvian posture``); a picture
+draws its ``targets`` and ``obstacles``:
 
 .. code-block:: yaml
 
     targets:   [{point: right_index_tip, position: [0.55, -0.20, 1.10]}]
     obstacles: [{type: box, center: [0.6, 0, 0.7], size: [0.4, 0.8, 0.05]},
-                {type: sphere, center: [...], radius: 0.1},
-                {type: capsule, start: [...], end: [...], radius: 0.05},
+                {type: sphere, center: [0.5, 0.4, 1.4], radius: 0.1},
+                {type: capsule, a: [0.4, -0.6, 0.2], b: [0.4, -0.6, 0.8], radius: 0.05},
                 {type: plane, point: [0, 0, 0.7], normal: [0, 0, 1]},
                 {type: mesh, file: desk.stl, units: mm, transform: {...}}]
 
-Box ``size`` is the full edge lengths [m] (``half_size``/``half_extents`` are accepted too).
-Unknown fields and object types are ignored.
+Box ``size`` is the full edge lengths [m]. A task mapping given in memory may also list
+obstacle objects (anything with ``triangles()`` and ``type``, e.g.
+:class:`vitruvian.posture.BoxObstacle`) among its obstacles.
 """
 
 from __future__ import annotations
@@ -22,12 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from vitruvian.environment import shapes
 from vitruvian.errors import InputError
-from vitruvian.skin.render import SceneMesh, vertex_normals
-
-TARGET_COLOR = (0.85, 0.16, 0.12)
-OBSTACLE_COLOR = (0.42, 0.56, 0.72)
+from vitruvian.io.taskfile import ObstacleSpec, TaskFile, read_task_file, validate_task
+from vitruvian.render import SceneMesh, shapes, vertex_normals
+from vitruvian.render.scene import OBSTACLE_COLOR, TARGET_COLOR
 
 
 def icosphere(subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray]:
@@ -64,122 +65,92 @@ def grid_box(half: np.ndarray, n: int = 6) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack(verts) * half, np.vstack(faces)
 
 
-def _vec(value: Any, where: str, n: int = 3) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as err:
-        raise InputError(f"{where}: expected {n} numbers [m], got {value!r}.") from err
-    if arr.size == 1 and n == 3:
-        arr = np.repeat(arr, 3)
-    if arr.size != n:
-        raise InputError(f"{where}: expected {n} numbers [m], got {value!r}.")
-    if not np.all(np.isfinite(arr)) or np.any(np.abs(arr) > 100.0):
-        raise InputError(f"{where}: {value!r} must be finite numbers within ±100 m.")
-    return arr
+def _obstacle_triangles(spec: ObstacleSpec, where: str,
+                        base: Path | None) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles of a validated obstacle (boxes with split faces for crisp shading)."""
+    if spec.type == "mesh":
+        from vitruvian.tasks.mesh import mesh_from_dict
+
+        return mesh_from_dict(spec.fields(), base=base, where=where).triangles()
+    if spec.type == "box":
+        assert spec.center is not None and spec.size is not None     # checked by the schema
+        v, f = grid_box(0.5 * np.abs(np.asarray(spec.size, dtype=float)), 8)
+        return v + np.asarray(spec.center, dtype=float), f
+    if spec.type == "sphere":
+        assert spec.center is not None and spec.radius is not None
+        return shapes.sphere_triangles(spec.center, spec.radius)
+    if spec.type == "capsule":
+        assert spec.a is not None and spec.b is not None and spec.radius is not None
+        if np.linalg.norm(np.subtract(spec.b, spec.a)) == 0:
+            return shapes.sphere_triangles(spec.a, spec.radius)
+        return shapes.capsule_triangles(spec.a, spec.b, spec.radius)
+    point = spec.point if spec.point is not None else (0.0, 0.0, 0.0)
+    normal = spec.normal if spec.normal is not None else (0.0, 0.0, 1.0)
+    if not np.linalg.norm(normal) > 0:
+        raise InputError(f"{where}.normal: {list(normal)!r} has zero length; give the plane's "
+                         f"normal direction, e.g. [0, 0, 1].")
+    v, f = shapes.plane_triangles(point, normal, 1.0)
+    return v, f[:2]                                              # one side; doubled below
 
 
-def _first(item: dict, *keys: str) -> Any:
-    for key in keys:
-        if key in item:
-            return item[key]
-    return None
+def _mesh(v: Any, f: Any, kind: str) -> SceneMesh:
+    v, f = np.asarray(v, dtype=float), np.asarray(f)
+    if kind == "plane":
+        f = np.vstack([f, f[:, ::-1]])                          # two-sided
+    return SceneMesh(v, f, vertex_normals(v, f), None, OBSTACLE_COLOR, 0.15, wire=False,
+                     opacity=0.85 if kind == "plane" else 1.0)
 
 
-def scene_meshes(task: dict, *, base: Path | None = None) -> list[SceneMesh]:
-    """Meshes for the targets and obstacles of a task mapping (see the module docstring);
-    obstacles may also be obstacle objects (anything with ``triangles()``), and a mesh's
-    ``file`` is read relative to ``base`` (the task file's folder)."""
+def task_meshes(task: TaskFile) -> list[SceneMesh]:
+    """Meshes for the targets and obstacles of a validated task file."""
     meshes: list[SceneMesh] = []
     sphere_v, sphere_f = icosphere(3)
-    targets = task.get("targets") or []
-    if isinstance(targets, dict):
-        targets = [{"point": k, "position": v} for k, v in targets.items()]
-    for k, item in enumerate(targets):
-        if not isinstance(item, dict):
-            continue
-        pos = _first(item, "position", "target", "xyz")
-        if pos is None:
-            continue
-        p = _vec(pos, f"targets[{k}].position")
-        r = float(item.get("radius", 0.018))
-        v = sphere_v * r + p
+    for target in task.spec.targets:
+        v = sphere_v * 0.018 + np.asarray(target.position, dtype=float)
         meshes.append(SceneMesh(v, sphere_f, vertex_normals(v, sphere_f), None, TARGET_COLOR,
                                 0.5, wire=False))
-    for k, item in enumerate(task.get("obstacles") or []):
-        where = f"obstacles[{k}]"
-        if hasattr(item, "triangles"):           # an obstacle object (posture.tasks, mesh)
-            v, f = item.triangles()
-            kind = item.type
-        elif isinstance(item, dict):
-            kind = str(item.get("type", "box")).lower()
-            triangles = _dict_triangles(item, kind, where, base)
-            if triangles is None:
-                continue
-            v, f = triangles
-        else:
-            continue
-        v, f = np.asarray(v, dtype=float), np.asarray(f)
-        if kind == "plane":
-            f = np.vstack([f, f[:, ::-1]])                      # two-sided
-        meshes.append(SceneMesh(v, f, vertex_normals(v, f), None, OBSTACLE_COLOR, 0.15,
-                                wire=False, opacity=0.85 if kind == "plane" else 1.0))
+    for k, spec in enumerate(task.spec.obstacles):
+        v, f = _obstacle_triangles(spec, f"{task.where}: obstacles[{k}]", task.base)
+        meshes.append(_mesh(v, f, spec.type))
     return meshes
 
 
-def _dict_triangles(item: dict, kind: str, where: str,
-                    base: Path | None) -> tuple[np.ndarray, np.ndarray] | None:
-    """Triangles of a task-file obstacle mapping, read tolerantly (aliases accepted)."""
-    if kind == "mesh":
-        from vitruvian.environment.mesh import mesh_from_dict
+def scene_meshes(task: dict, *, base: Path | None = None,
+                 where: str = "scene") -> list[SceneMesh]:
+    """Meshes for the targets and obstacles of a task mapping (see the module docstring),
+    validated as a task file is; obstacle objects among its obstacles are drawn with their
+    own ``triangles()``, and a mesh's ``file`` is read relative to ``base``.
 
-        return mesh_from_dict(item, base=base, where=where).triangles()
-    if kind == "box":
-        c = _vec(_first(item, "center", "centre", "position") or [0, 0, 0], where + ".center")
-        half = _first(item, "half_size", "half_extents")
-        half = (_vec(half, where + ".half_size") if half is not None
-                else 0.5 * _vec(_first(item, "size", "extents") or [0.1, 0.1, 0.1],
-                                where + ".size"))
-        v, f = grid_box(np.abs(half), 8)
-        return v + c, f
-    if kind == "sphere":
-        c = _vec(_first(item, "center", "centre", "position") or [0, 0, 0], where + ".center")
-        return shapes.sphere_triangles(c, float(item.get("radius", 0.1)))
-    if kind == "capsule":
-        a = _first(item, "start", "a", "p0", "point_a")
-        b = _first(item, "end", "b", "p1", "point_b")
-        if a is None or b is None:
-            pts = item.get("points")
-            if not pts or len(pts) != 2:
-                return None
-            a, b = pts
-        a, b = _vec(a, where + ".start"), _vec(b, where + ".end")
-        if np.linalg.norm(b - a) == 0:
-            return shapes.sphere_triangles(a, float(item.get("radius", 0.05)))
-        return shapes.capsule_triangles(a, b, float(item.get("radius", 0.05)))
-    if kind == "plane":
-        p = _vec(_first(item, "point", "center", "centre", "position") or [0, 0, 0],
-                 where + ".point")
-        nrm = _vec(item.get("normal", [0, 0, 1]), where + ".normal")
-        size = float(item.get("size", 1.0)) if not isinstance(item.get("size"), list) else 1.0
-        v, f = shapes.plane_triangles(p, nrm, size)
-        return v, f[:2]                                          # one side; doubled above
-    return None
+    Raises:
+        InputError: the mapping breaks the task-file schema (the field path is named).
+    """
+    if not isinstance(task, dict):
+        raise InputError(f"{where}: expected a task mapping with 'targets' and/or "
+                         f"'obstacles', got {type(task).__name__}.")
+    listed = task.get("obstacles")
+    if not (isinstance(listed, (list, tuple)) and any(hasattr(o, "triangles") for o in listed)):
+        return task_meshes(validate_task(task, where=where, base=base))
+    given = [o for o in listed if not hasattr(o, "triangles")]
+    checked = task_meshes(validate_task({**task, "obstacles": given}, where=where, base=base))
+    n_targets = len(checked) - len(given)
+    drawn = iter(checked[n_targets:])
+    meshes = checked[:n_targets]
+    for obstacle in listed:
+        if hasattr(obstacle, "triangles"):
+            v, f = obstacle.triangles()
+            meshes.append(_mesh(v, f, str(getattr(obstacle, "type", ""))))
+        else:
+            meshes.append(next(drawn))
+    return meshes
 
 
 def read_scene(path: str | Path) -> list[SceneMesh]:
-    """Scene meshes from a task YAML (or JSON) file; see the module docstring."""
-    import yaml
+    """Scene meshes from a task YAML (or JSON) file; see the module docstring.
 
-    from vitruvian.io.atomic import read_text_file
+    Raises:
+        InputError: the file is missing, not YAML/JSON, or breaks the task-file schema.
+    """
+    return task_meshes(read_task_file(path))
 
-    path = Path(path)
-    text = read_text_file(path, what="scene file")
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise InputError(f"scene file {str(path)!r} is not valid YAML: "
-                         f"{str(err).splitlines()[0]}") from err
-    if not isinstance(data, dict):
-        raise InputError(f"task file {str(path)!r}: expected a mapping with 'targets' and/or "
-                         f"'obstacles', got {type(data).__name__}.")
-    return scene_meshes(data, base=path.parent)
+
+__all__ = ["grid_box", "icosphere", "read_scene", "scene_meshes", "task_meshes"]

@@ -11,6 +11,13 @@ print(vs.shares_table(run.summary))
 See :mod:`vitruvian.study.schema` for the study file and docs/study.md for the method.
 """
 
+from vitruvian.study.family import (
+    Family,
+    Manikin,
+    boundary_manikins,
+    percentile_manikins,
+    sample_population,
+)
 from vitruvian.study.runner import (
     Settings,
     Study,
@@ -26,6 +33,7 @@ from vitruvian.study.runner import (
 )
 from vitruvian.study.schema import StudySpec, parse_study, read_study
 
-__all__ = ["Settings", "Study", "StudyRun", "StudySpec", "StudyTask", "comfort_reasons",
-           "load_study", "parse_study", "read_study", "result_path", "run_job", "run_study",
-           "shares_table", "summarise"]
+__all__ = ["Family", "Manikin", "Settings", "Study", "StudyRun", "StudySpec", "StudyTask",
+           "boundary_manikins", "comfort_reasons", "load_study", "parse_study",
+           "percentile_manikins", "read_study", "result_path", "run_job", "run_study",
+           "sample_population", "shares_table", "summarise"]

@@ -40,11 +40,12 @@ def _bar(share: float, cls: str) -> str:
 
 
 def _picture(study: Any, task: Any, record: Mapping[str, Any], path: Path) -> Path:
-    from vitruvian.anthropometry.family import Manikin
-    from vitruvian.environment.mesh import mesh_from_dict
     from vitruvian.io.atomic import atomic_path
+    from vitruvian.io.taskfile import TaskSpec, validate
     from vitruvian.posture.picture import draw_posture
-    from vitruvian.posture.taskfile import TaskSpec, build_obstacles, validate_spec
+    from vitruvian.posture.taskfile import build_obstacles
+    from vitruvian.study.family import Manikin
+    from vitruvian.tasks.mesh import mesh_from_dict
 
     fields = dict(record["manikin"])
     manikin = Manikin(**fields)
@@ -54,8 +55,8 @@ def _picture(study: Any, task: Any, record: Mapping[str, Any], path: Path) -> Pa
     if task.see is not None:
         targets.update({name: tuple(p) for name, p in task.see["targets"].items()
                         if max(abs(c) for c in p) < 3.0})      # far targets would shrink it
-    spec = validate_spec(TaskSpec, {k: v for k, v in task.data.items()
-                                    if k in ("obstacles",)}, f"task {task.name!r}")
+    spec = validate(TaskSpec, {k: v for k, v in task.data.items()
+                               if k in ("obstacles",)}, f"task {task.name!r}")
     obstacles = build_obstacles(spec.obstacles, task.base, f"task {task.name!r}")
     if task.see is not None:
         obstacles += [mesh_from_dict(o) for o in task.see["occluders"]]
@@ -145,7 +146,7 @@ def write_report(study: Any, records: Mapping[tuple[str, str], Mapping[str, Any]
                  "means, SDs and correlations; boundary manikins lie on the accommodation "
                  "hyper-ellipsoid along its principal axes (Meindl et al. 1993; Bittner 2000). "
                  "Sitting height sets the legs and trunk, arm length the upper arm and forearm "
-                 "(see vitruvian.anthropometry.family).</p></body></html>")
+                 "(see vitruvian.study.family).</p></body></html>")
     path = out / "report.html"
     write_text_atomic(path, "\n".join(parts) + "\n")
     return path

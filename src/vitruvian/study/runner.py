@@ -22,7 +22,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from vitruvian.anthropometry.family import (
+from vitruvian.errors import InputError, ModelError, ProblemError, UnknownNameError
+from vitruvian.study.family import (
     Family,
     Manikin,
     boundary_manikins,
@@ -30,7 +31,6 @@ from vitruvian.anthropometry.family import (
     percentile_manikins,
     sample_population,
 )
-from vitruvian.errors import InputError, ModelError, ProblemError, UnknownNameError
 from vitruvian.study.schema import StudySpec, read_study
 
 FORMAT, VERSION = "vitruvian-study", 1
@@ -127,14 +127,14 @@ def build_family(spec: StudySpec, base: Path) -> Family:
 
 
 def _load_task(k: int, entry: Any, spec: StudySpec, base: Path) -> StudyTask:
-    from vitruvian.posture.taskfile import TaskSpec, read_task_data, validate_spec
+    from vitruvian.io.taskfile import read_data, validate_task
 
     where = f"tasks[{k}].{entry.kind}"
     path = Path(entry.file) if Path(entry.file).is_absolute() else base / entry.file
     if not path.is_file():
         raise InputError(f"{where}: task file {entry.file!r} does not exist (relative to "
                          f"{str(base)!r}).")
-    data = read_task_data(path)
+    data = read_data(path)
     if not isinstance(data, dict):
         raise InputError(f"{where}: task file {entry.file!r} does not hold a mapping of task "
                          f"fields.")
@@ -145,7 +145,7 @@ def _load_task(k: int, entry: Any, spec: StudySpec, base: Path) -> StudyTask:
     for j, o in enumerate(spec.environment.obstacles):   # files relative to the study file
         fields = o.model_dump(exclude_none=True)
         if fields.get("type") == "mesh":
-            from vitruvian.environment.mesh import mesh_from_dict
+            from vitruvian.tasks.mesh import mesh_from_dict
 
             mesh_from_dict(fields, base=base, where=f"environment.obstacles[{j}]")
             if fields.get("file") is not None and not Path(fields["file"]).is_absolute():
@@ -153,15 +153,10 @@ def _load_task(k: int, entry: Any, spec: StudySpec, base: Path) -> StudyTask:
         extra.append(fields)
     if extra:
         data["obstacles"] = list(data.get("obstacles") or []) + extra
-    if entry.kind == "posture":
-        validate_spec(TaskSpec, data, f"{where} {entry.file!r}")
-    else:
-        from vitruvian.motion.taskfile import MotionTaskSpec
-
-        validate_spec(MotionTaskSpec, data, f"{where} {entry.file!r}")
+    validate_task(data, kind=entry.kind, where=f"{where} {entry.file!r}")
     see = None
     if entry.see is not None:
-        from vitruvian.environment.mesh import mesh_from_dict
+        from vitruvian.tasks.mesh import mesh_from_dict
 
         occluders = []
         for j, given in enumerate(entry.see.occluders):
@@ -243,8 +238,8 @@ def _sight_lines(task: StudyTask, problem: Any, model: Any, q: np.ndarray) -> di
     union of the task's mesh obstacles and the extra occluders."""
     import math
 
-    from vitruvian.environment.mesh import mesh_from_dict
     from vitruvian.environment.sightlines import eye_point, sight_lines
+    from vitruvian.tasks.mesh import mesh_from_dict
 
     assert task.see is not None
     meshes = [o for o in problem.obstacles if getattr(o, "type", "") == "mesh"]

@@ -42,7 +42,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from vitruvian.errors import InputError
-from vitruvian.posture.taskfile import ObstacleSpec, TargetSpec, Vector3, validate_spec
+from vitruvian.io.taskfile import ObstacleSpec, TargetSpec, Vector3, validate
 
 #: Ergonomic scores a study can compute on a predicted posture.
 SCORES: tuple[str, ...] = ("rula", "reba", "owas")
@@ -186,7 +186,7 @@ class StudySpec(_Strict):
 def parse_study(data: Any, *, where: str = "study") -> StudySpec:
     """Validate a study object; one :class:`InputError` line naming the field, the value and
     what is allowed."""
-    spec: StudySpec = validate_spec(StudySpec, data, where)
+    spec: StudySpec = validate(StudySpec, data, where)
     return spec
 
 

@@ -6,26 +6,16 @@ the face (a bone's rigid motion, a uniform stretch) is imposed exactly by moving
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vitruvian.errors import ProblemError
+from vitruvian.geometry import matrix_from_rotation_vector
 from vitruvian.tissue.nurbs import FACES, Face
 
 Array = NDArray[np.float64]
-
-
-def _rotation_matrix(rotation_vector: Array) -> Array:
-    """Rodrigues: rotation by |θ| [rad] about θ/|θ|."""
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle == 0.0:
-        return np.eye(3)
-    k = rotation_vector / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
 
 
 @dataclass(frozen=True)
@@ -74,7 +64,7 @@ class FaceMotion:
         """Displacement [m] of the given control points (n, 3) at load factor ``load``."""
         c = np.mean(points, axis=0) if self.centre is None else np.asarray(self.centre, float)
         relative = points - c
-        R = _rotation_matrix(load * np.asarray(self.rotation, dtype=float))
+        R = matrix_from_rotation_vector(load * np.asarray(self.rotation, dtype=float))
         u = load * np.asarray(self.translation, float) + relative @ (R - np.eye(3)).T
         if self.gradient is not None:
             u = u + load * relative @ np.asarray(self.gradient, dtype=float).T

@@ -50,6 +50,7 @@ import numpy as np
 
 from vitruvian.errors import InputError, ProblemError
 from vitruvian.kinematics import Kinematics
+from vitruvian.measures import Measure
 from vitruvian.mocap.landmarks import (
     LandmarkCalibration,
     calibrate_landmarks,
@@ -59,9 +60,9 @@ from vitruvian.mocap.landmarks import (
 )
 from vitruvian.mocap.markerset import MarkerSet, read_marker_set
 from vitruvian.model import Model, State
-from vitruvian.posture.objectives import OBJECTIVES, _Objective, objective_from_name
+from vitruvian.posture.objectives import OBJECTIVES, objective_from_name
 from vitruvian.posture.problem import PostureProblem
-from vitruvian.posture.tasks import Reach
+from vitruvian.tasks import Reach
 
 if TYPE_CHECKING:
     from vitruvian.validation.joint_angles import CapturedAngles
@@ -407,7 +408,7 @@ class PostureModel:
     """
 
     name: str
-    objectives: tuple[_Objective, ...]
+    objectives: tuple[Measure, ...]
 
 
 def posture_model(spec: str | PostureModel) -> PostureModel:

@@ -10,7 +10,9 @@ Example (starts a server)::
 Built on viser (the ``viewer`` extra). :func:`view` draws a ``(model, state)`` and returns a
 handle with ``update(state)``; :class:`ViewerApp` is the full application behind
 ``vitruvian serve``, with the workspace layers (:class:`EnvelopeLayer`, :class:`ZoneLayer`)
-and motion playback (:class:`MotionPlayer`).
+and motion playback (:class:`MotionPlayer`). Its parts: the session (:class:`IKSession`,
+no viser), the scene (:class:`Scene`, every scene handle) and the controller
+(:class:`ViewerApp`); the panel sees only :class:`ViewerControls`.
 """
 
 from __future__ import annotations
@@ -20,10 +22,11 @@ from typing import Any
 from vitruvian.viewer._deps import viser
 from vitruvian.viewer.app import ViewerApp
 from vitruvian.viewer.body import BodyView, body_mesh, capsule_body
-from vitruvian.viewer.ik import Frame, IKSession, standard_ik
+from vitruvian.viewer.controls import ViewerControls
 from vitruvian.viewer.layers import EnvelopeLayer, ZoneLayer
 from vitruvian.viewer.playback import MotionPlayer
-from vitruvian.viewer.scene import Layer
+from vitruvian.viewer.scene import Layer, Scene
+from vitruvian.viewer.session import Frame, IKSession, standard_ik
 
 
 def view(model: Any, state: Any, *, host: str = "127.0.0.1", port: int = 8080) -> BodyView:
@@ -48,7 +51,9 @@ __all__ = [
     "IKSession",
     "Layer",
     "MotionPlayer",
+    "Scene",
     "ViewerApp",
+    "ViewerControls",
     "ZoneLayer",
     "body_mesh",
     "capsule_body",

@@ -2,8 +2,9 @@
 and the body coloured by RULA or REBA part score.
 
 Scoring one posture takes ~10 ms, so it never runs on the IK worker: a layer
-(:class:`ScoreLayer`, added with :meth:`ViewerApp.add_layer`) only records each new posture
-and re-applies the current colours after the avatar is re-posed; a scorer thread scores the
+(:class:`ScoreLayer`, added with :meth:`ViewerApp.add_layer`) only records each new posture;
+the avatar keeps the region colours the tab gave it (``BodyView.set_region_colours``) when it
+is re-posed; a scorer thread scores the
 latest posture, at most :data:`MAX_RATE` times a second and only when the posture (or the
 load) changed, then updates the numbers and the colours.
 """
@@ -23,7 +24,7 @@ from vitruvian.errors import VitruvianError
 from vitruvian.model import Model
 
 if TYPE_CHECKING:  # pragma: no cover
-    from vitruvian.viewer.app import ViewerApp
+    from vitruvian.viewer.controls import LayerHost
 
 MAX_RATE = 8.0                      # scorings per second at most
 COLOUR_MODES = ("off (discomfort)", "RULA part scores", "REBA part scores")
@@ -128,12 +129,14 @@ def scores_html(scores: LiveScores | None, note: str = "") -> str:
 
 
 class ScoreLayer:
-    """A viewer layer that hands each new posture to the scorer and re-applies the score
-    colours after the avatar was re-posed (the avatar sets its own colours first)."""
+    """A viewer layer that hands each new posture to the scorer (and, if given, calls
+    ``apply_colours`` after the avatar was re-posed; the tab needs none, since the avatar
+    keeps the region colours it was given)."""
 
     def __init__(self, on_posture: Callable[[np.ndarray], None],
-                 apply_colours: Callable[[], None]) -> None:
-        self._on_posture, self._apply = on_posture, apply_colours
+                 apply_colours: Callable[[], None] | None = None) -> None:
+        self._on_posture = on_posture
+        self._apply: Callable[[], None] = apply_colours or (lambda: None)
 
     def update(self, model: Model, q: np.ndarray) -> None:
         self._on_posture(np.asarray(q, dtype=float))
@@ -147,7 +150,7 @@ class ScoreLayer:
 class AssessmentTab:
     """The *Ergonomics* tab of the control panel (see the module docstring)."""
 
-    def __init__(self, app: ViewerApp, tab: Any, guard: Any) -> None:
+    def __init__(self, app: LayerHost, tab: Any, guard: Any) -> None:
         self.app, self.tab, self._guard = app, tab, guard
         gui = app.server.gui
         self.scores: LiveScores | None = None
@@ -171,7 +174,7 @@ class AssessmentTab:
                              "6400 N). Full report: `vitruvian assess FILE --html R.html`.")
         self.load.on_update(lambda event: self._wake.set())
         self.colour.on_update(lambda event: self._colour_changed())
-        app.add_layer("ergonomics", ScoreLayer(self._posture_changed, self.apply_colours))
+        app.add_layer("ergonomics", ScoreLayer(self._posture_changed))
         self._thread = threading.Thread(target=self._loop, name="vitruvian-ergonomics",
                                         daemon=True)
         self._thread.start()
@@ -183,7 +186,7 @@ class AssessmentTab:
         self._wake.set()
 
     def _loop(self) -> None:
-        while not self._closed and not getattr(self.app, "_closing", False):
+        while not self._closed and not self.app.closing:
             if not self._wake.wait(timeout=0.5):
                 continue
             self._wake.clear()
@@ -221,31 +224,23 @@ class AssessmentTab:
     # ---------------------------------------------------------------- colours
     def _colour_changed(self) -> None:
         self._update_colours()
-        if not self._colours:                 # back to the avatar's own colours
-            body = self.app.body
-            body.update(getattr(body, "_q", self.app.shown_q))
 
     def _update_colours(self) -> None:
         scores, mode = self.scores, self.colour.value
         if scores is None or mode == COLOUR_MODES[0]:
-            self._colours = {}
+            if self._colours:                 # back to the avatar's own colours
+                self._colours = {}
+                self.app.body.set_region_colours({})
             return
         method = "rula" if mode.startswith("RULA") else "reba"
         parts = scores.rula_parts if method == "rula" else scores.reba_parts
-        body = self.app.body
-        base = body._base_rgb() if hasattr(body, "_base_rgb") else (222, 184, 158)
-        self._colours = region_colours(self.app.model, method, parts, base)
+        self._colours = region_colours(self.app.model, method, parts, self.app.body.base_rgb())
         self.apply_colours()
 
     def apply_colours(self) -> None:
         """Colour the avatar's regions by the current part scores (when colouring is on)."""
-        colours = self._colours
-        if not colours:
-            return
-        for handle, _bones, region in list(getattr(self.app.body, "_handles", ())):
-            rgb = colours.get(region)
-            if rgb is not None:
-                handle.color = rgb
+        if self._colours:
+            self.app.body.set_region_colours(self._colours)
 
     def region_colour(self, region: str) -> tuple[int, int, int] | None:
         """The colour given to an avatar region (None: the avatar's own)."""

@@ -7,11 +7,13 @@ The body mesh is uploaded once, at the bind posture; a new posture only sends th
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
+from vitruvian.geometry import quaternion_from_matrix
 from vitruvian.kinematics import landmark_positions, segment_poses
 from vitruvian.model import Model
 
@@ -31,42 +33,6 @@ class BodyMesh:
     weights: np.ndarray         # (n, 4)
     bind_poses: np.ndarray      # (n_segments, 4, 4) T_world_segment at the bind posture
     source: str                 # "skin" or "capsules"
-
-
-def quaternions(R: np.ndarray) -> np.ndarray:
-    """wxyz unit quaternions of rotation matrices (..., 3, 3) (vectorised Shepperd method)."""
-    R = np.asarray(R, float)
-    shape = R.shape[:-2]
-    m = R.reshape(-1, 3, 3)
-    m00, m11, m22 = m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]
-    tr = m00 + m11 + m22
-    cand = np.stack([tr, m00, m11, m22], axis=1)
-    case = np.argmax(cand, axis=1)
-    q = np.empty((len(m), 4))
-    for c in range(4):
-        sel = case == c
-        if not np.any(sel):
-            continue
-        a = m[sel]
-        if c == 0:
-            s = 2.0 * np.sqrt(np.maximum(tr[sel] + 1.0, 1e-12))
-            q[sel] = np.stack([0.25 * s, (a[:, 2, 1] - a[:, 1, 2]) / s,
-                               (a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 1, 0] - a[:, 0, 1]) / s], 1)
-        elif c == 1:
-            s = 2.0 * np.sqrt(np.maximum(1.0 + a[:, 0, 0] - a[:, 1, 1] - a[:, 2, 2], 1e-12))
-            q[sel] = np.stack([(a[:, 2, 1] - a[:, 1, 2]) / s, 0.25 * s,
-                               (a[:, 0, 1] + a[:, 1, 0]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s], 1)
-        elif c == 2:
-            s = 2.0 * np.sqrt(np.maximum(1.0 + a[:, 1, 1] - a[:, 0, 0] - a[:, 2, 2], 1e-12))
-            q[sel] = np.stack([(a[:, 0, 2] - a[:, 2, 0]) / s, (a[:, 0, 1] + a[:, 1, 0]) / s,
-                               0.25 * s, (a[:, 1, 2] + a[:, 2, 1]) / s], 1)
-        else:
-            s = 2.0 * np.sqrt(np.maximum(1.0 + a[:, 2, 2] - a[:, 0, 0] - a[:, 1, 1], 1e-12))
-            q[sel] = np.stack([(a[:, 1, 0] - a[:, 0, 1]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s,
-                               (a[:, 1, 2] + a[:, 2, 1]) / s, 0.25 * s], 1)
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    q *= np.where(q[:, :1] < 0, -1.0, 1.0)
-    return q.reshape(*shape, 4)
 
 
 def _all_poses(model: Model, q: np.ndarray) -> np.ndarray:
@@ -217,29 +183,61 @@ def heat_rgb(level: float) -> tuple[int, int, int]:
 
 
 def _set_bones(handle: Any, bones: np.ndarray, wxyz: np.ndarray, position: np.ndarray) -> None:
-    """Send the poses of a skinned mesh's bones. viser's per-bone setters cost ~30 µs each
-    (a comparison per call); this sends the same messages directly, falling back to the
-    public setters if viser's internals change."""
+    """Send the poses of a skinned mesh's bones (``wxyz[b]``, ``position[b]`` for the mesh's
+    bone slots ``b`` in ``bones``): through :func:`_send_bones_unchecked` while this viser has
+    the internals it needs, else through viser's public bone setters."""
     try:
-        from viser import _messages
+        _send_bones_unchecked(handle, bones, wxyz, position)
+    except (AttributeError, ImportError, TypeError, IndexError):   # viser's internals changed
+        send_bones_public(handle, bones, wxyz, position)
 
-        queue = handle.bones[0]._impl.mesh_impl.api._queue_scene_message
-        for slot, b in enumerate(bones):
-            impl = handle.bones[slot]._impl
-            w, p = wxyz[b], position[b]
-            if not (np.array_equal(impl.wxyz, w)):
-                impl.wxyz[:] = w
-                queue(_messages.SetBoneOrientationMessage(
-                    impl.name, impl.bone_index,
-                    (float(w[0]), float(w[1]), float(w[2]), float(w[3]))))
-            if not (np.array_equal(impl.position, p)):
-                impl.position[:] = p
-                queue(_messages.SetBonePositionMessage(
-                    impl.name, impl.bone_index, (float(p[0]), float(p[1]), float(p[2]))))
-    except (AttributeError, ImportError, TypeError, IndexError):
-        for slot, b in enumerate(bones):
-            handle.bones[slot].wxyz = wxyz[b]
-            handle.bones[slot].position = position[b]
+
+def send_bones_public(handle: Any, bones: np.ndarray, wxyz: np.ndarray,
+                      position: np.ndarray) -> None:
+    """Send bone poses through viser's public setters (``handle.bones[i].wxyz`` and
+    ``.position``); unchanged poses are skipped with an exact comparison first."""
+    for slot, b in enumerate(bones):
+        bone = handle.bones[slot]
+        w, p = wxyz[b], position[b]
+        if not np.array_equal(bone.wxyz, w):
+            bone.wxyz = w
+        if not np.array_equal(bone.position, p):
+            bone.position = p
+
+
+def _send_bones_unchecked(handle: Any, bones: np.ndarray, wxyz: np.ndarray,
+                          position: np.ndarray) -> None:
+    """The one use of viser internals in the viewer (viser 1.1): send bone poses without the
+    public setters' per-call validation.
+
+    What has no public equivalent: a batched (or unchecked) bone-pose write. viser 1.1 offers
+    only ``MeshSkinnedHandle.bones[i].wxyz = ...`` / ``.position = ...``, one value at a time,
+    each cast, compared with ``np.allclose`` and queued separately (30–140 µs a call). The
+    avatar has ~140 bone slots over its colour regions, so a posture costs ~280 calls: with
+    the public setters an avatar update took 108 ms (median) against 28 ms here, measured on
+    the loaded 2-core CI machine. This writes the bone state and queues the same
+    ``SetBoneOrientationMessage`` / ``SetBonePositionMessage`` that the setters queue, after
+    the same removed-mesh check. :func:`_set_bones` falls back to :func:`send_bones_public`
+    if these names change; tests check both paths give the same bone poses.
+    """
+    from viser import _messages
+
+    first = handle.bones[0]._impl
+    if first.mesh_impl.removed:                 # as viser's own setters refuse
+        raise RuntimeError("Cannot assign a bone pose on a removed skinned mesh.")
+    queue = first.mesh_impl.api._queue_scene_message
+    for slot, b in enumerate(bones):
+        impl = handle.bones[slot]._impl
+        w, p = wxyz[b], position[b]
+        if not np.array_equal(impl.wxyz, w):
+            impl.wxyz[:] = w
+            queue(_messages.SetBoneOrientationMessage(
+                impl.name, impl.bone_index,
+                (float(w[0]), float(w[1]), float(w[2]), float(w[3]))))
+        if not np.array_equal(impl.position, p):
+            impl.position[:] = p
+            queue(_messages.SetBonePositionMessage(
+                impl.name, impl.bone_index, (float(p[0]), float(p[1]), float(p[2]))))
 
 
 class BodyView:
@@ -260,6 +258,8 @@ class BodyView:
         self._q = np.asarray(q, float)
         self._regions = self._split()
         self._handles: list[tuple[Any, np.ndarray, str]] = []
+        self._overrides: dict[str, tuple[int, int, int]] = {}
+        self._on_click: Callable[[Any], None] | None = None
         self._skeleton = None
         self._landmarks = None
         self._show_skeleton, self._show_landmarks = skeleton, landmarks
@@ -295,8 +295,52 @@ class BodyView:
             out.append((region, mesh.vertices[used], remap[faces], bones, local))
         return out
 
-    def _base_rgb(self) -> tuple[int, int, int]:
+    # ---------------------------------------------------------------- public state
+    @property
+    def q(self) -> np.ndarray:
+        """The posture shown now (n_dof,) [rad or m]."""
+        return self._q
+
+    @property
+    def regions(self) -> tuple[str, ...]:
+        """The colour regions of the avatar (a segment, or a hand with its fingers)."""
+        return tuple(region for region, *_ in self._regions)
+
+    def base_rgb(self) -> tuple[int, int, int]:
+        """The avatar's own colour in the current style (skin tone or clay)."""
         return SKIN_RGB if self.style == "textured" else CLAY_RGB
+
+    def region_colour(self, region: str) -> tuple[int, int, int]:
+        """The colour a region is drawn in now (RGB 0–255).
+
+        Raises:
+            KeyError: no region of that name (see :attr:`regions`).
+        """
+        for handle, _, name in self._handles:
+            if name == region:
+                red, green, blue = (int(c) for c in handle.color)
+                return red, green, blue
+        raise KeyError(f"no avatar region named {region!r}; see BodyView.regions.")
+
+    def set_region_colours(self, colours: Mapping[str, tuple[int, int, int]]) -> None:
+        """Draw these regions in these colours (RGB 0–255) instead of the avatar's own or
+        discomfort colours, until called again; an empty mapping gives them back."""
+        self._overrides = dict(colours)
+        with self.server.atomic():
+            self._colour(self._q)
+
+    def on_click(self, callback: Callable[[Any], None] | None) -> None:
+        """Call ``callback(event)`` (viser's click event, with ``ray_origin`` and
+        ``ray_direction``) when the body is clicked; kept when the mesh is redrawn."""
+        self._on_click = callback
+        self._bind_clicks()
+
+    def _bind_clicks(self) -> None:
+        callback = self._on_click
+        if callback is None:
+            return
+        for handle, _, _ in self._handles:
+            handle.on_click(callback)
 
     def _draw_mesh(self) -> None:
         for handle, _, _ in self._handles:
@@ -307,13 +351,14 @@ class BodyView:
             handle = self.server.scene.add_mesh_skinned(
                 f"{self.name}/skin/{region}", vertices.astype(np.float32),
                 faces.astype(np.uint32),
-                bone_wxyzs=quaternions(bind[bones, :3, :3]),
+                bone_wxyzs=quaternion_from_matrix(bind[bones, :3, :3]),
                 bone_positions=bind[bones, :3, 3],
                 skin_weights=weights.astype(np.float32),
-                color=self._base_rgb(), wireframe=self.style == "wireframe",
+                color=self.base_rgb(), wireframe=self.style == "wireframe",
                 material="standard", flat_shading=False, side="front",
                 cast_shadow=True, receive_shadow=0.3)
             self._handles.append((handle, bones, region))
+        self._bind_clicks()
 
     def set_style(self, style: BodyStyle) -> None:
         if style != self.style:
@@ -339,8 +384,17 @@ class BodyView:
         q = np.asarray(getattr(q, "q", q), float)
         self._q = q
         poses = _all_poses(self.model, q)
-        wxyz = quaternions(poses[:, :3, :3])
+        wxyz = quaternion_from_matrix(poses[:, :3, :3])
         position = poses[:, :3, 3]
+        with self.server.atomic():
+            for handle, bones, _ in self._handles:
+                _set_bones(handle, bones, wxyz, position)
+            self._colour(q)
+            self._draw_overlays(q, poses)
+
+    def _colour(self, q: np.ndarray) -> None:
+        """Colour each region: an override, else its discomfort level at ``q``, else the
+        avatar's own colour."""
         colours = segment_discomfort(self.model, q, self.free) if self.discomfort_colours \
             else None
         region_level: dict[str, float] = {}
@@ -349,18 +403,18 @@ class BodyView:
             for seg, level in colours.items():
                 r = region_of[seg]
                 region_level[r] = max(region_level.get(r, 0.0), level)
-        with self.server.atomic():
-            for handle, bones, region in self._handles:
-                _set_bones(handle, bones, wxyz, position)
-                if colours is not None and self.style != "wireframe" and \
-                        region_level.get(region, 0.0) > 0.0:
-                    rgb = heat_rgb(region_level.get(region, 0.0))
-                    base = np.array(self._base_rgb(), float)
-                    mixed = tuple(int(x) for x in 0.45 * base + 0.55 * np.array(rgb))
-                    handle.color = mixed
-                else:
-                    handle.color = self._base_rgb()
-            self._draw_overlays(q, poses)
+        for handle, _, region in self._handles:
+            override = self._overrides.get(region)
+            if override is not None:
+                handle.color = override
+            elif colours is not None and self.style != "wireframe" and \
+                    region_level.get(region, 0.0) > 0.0:
+                rgb = heat_rgb(region_level.get(region, 0.0))
+                base = np.array(self.base_rgb(), float)
+                mixed = tuple(int(x) for x in 0.45 * base + 0.55 * np.array(rgb))
+                handle.color = mixed
+            else:
+                handle.color = self.base_rgb()
 
     def _draw_overlays(self, q: np.ndarray, poses: np.ndarray) -> None:
         model = self.model

@@ -434,9 +434,9 @@ class ZoneLayer:
             R = np.zeros((3, 3))
             R[col_axis, 0] = R[row_axis, 1] = 1.0
             R[:, 2] = np.cross(R[:, 0], R[:, 1])
-            from vitruvian.viewer.body import quaternions
+            from vitruvian.geometry import quaternion_from_matrix
 
-            wxyz = quaternions(R)
+            wxyz = quaternion_from_matrix(R)
             rgba = self.slice_rgba(plane)
             cut = self.cut(plane)
             s = self.texels

@@ -139,6 +139,12 @@ class MocapLayer:
         else:
             handle.points = points
 
+    def shown(self) -> dict[str, np.ndarray]:
+        """The points drawn now, by kind (``"measured"``, ``"virtual"`` markers (n, 3) and
+        ``"errors"`` lines (n, 2, 3), world [m], as the scene holds them); an empty kind is
+        absent."""
+        return {key: np.asarray(handle.points) for key, handle in self._handles.items()}
+
     def set_visible(self, visible: bool) -> None:
         self.visible = bool(visible)
         if not self.visible:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import html
-import io
 import json
 import threading
 import time
@@ -14,14 +13,15 @@ import numpy as np
 import yaml
 
 from vitruvian.errors import InputError, VitruvianError
+from vitruvian.geometry import as_vector3
 from vitruvian.posture.taskfile import Task
-from vitruvian.viewer.ik import _vec3
+from vitruvian.viewer.session import Frame, posture_task_data
 
 # Assigning a viser GUI handle's `.value` carries `# type: ignore[misc]`: viser 1.1 defines
 # the property's setter apart from its getter, so type checkers read it as read-only.
 if TYPE_CHECKING:  # pragma: no cover
-    from vitruvian.viewer.app import ViewerApp
     from vitruvian.viewer.body import BodyStyle
+    from vitruvian.viewer.controls import ViewerControls
 
 MEASURES = ("discomfort", "joint_displacement", "effort", "delta_potential_energy", "vision")
 _LABELS = {"discomfort": "discomfort", "joint_displacement": "joint displacement",
@@ -90,9 +90,13 @@ def move_obstacle(spec: dict[str, Any], position: Any) -> None:
         spec["point" if kind == "plane" else "center"] = target
 
 class Panel:
-    """The GUI of a :class:`~vitruvian.viewer.app.ViewerApp` (shared by every tab)."""
+    """The GUI of a viewer (shared by every tab), written against
+    :class:`~.controls.ViewerControls`.
 
-    def __init__(self, app: ViewerApp) -> None:
+    The controller tells it what changed through the public methods below
+    (:meth:`task_changed`, :meth:`hot_point_moved`, :meth:`envelope_changed`, ...)."""
+
+    def __init__(self, app: ViewerControls) -> None:
         self.app = app
         gui = app.server.gui
         self._lock = threading.RLock()
@@ -162,9 +166,8 @@ class Panel:
 
             @self.mode.on_update
             def _(event: Any) -> None:
-                app.session.mode = "standard" if self.mode.value.startswith("standard") \
-                    else "advanced"
-                app.session.update()
+                app.set_ik_mode("standard" if self.mode.value.startswith("standard")
+                                else "advanced")
             self.orient_right = gui.add_checkbox("Orient right hand", False,
                                                  hint="A rotation gizmo aims the fingers.")
             self.orient_left = gui.add_checkbox("Orient left hand", False)
@@ -184,9 +187,8 @@ class Panel:
         with self._hot_tab:
             self._hot_container = gui.add_folder("Hot points", expand_by_default=True)
         with self._hot_container:
-            for key, where in app.session.targets.items():
-                vec = gui.add_vector3(f"{key} [m]", initial_value=_vec3(round(x, 4)
-                                                                        for x in where),
+            for key, where in app.targets.items():
+                vec = gui.add_vector3(f"{key} [m]", initial_value=_rounded(where),
                                       step=0.005)
                 vec.on_update(self._make_set(key, vec))
                 remove = gui.add_button(f"Remove {key}", color="gray")
@@ -196,7 +198,7 @@ class Panel:
     def _make_set(self, key: str, vec: Any):
         def on_update(event: Any) -> None:
             value = tuple(float(x) for x in vec.value)
-            current = self.app.session.targets.get(key)
+            current = self.app.targets.get(key)
             if current is not None and np.allclose(value, current, atol=1e-6):
                 return                     # our own echo of a gizmo drag
             self._guard(lambda e: self.app.set_hot_point(key, value))()
@@ -205,9 +207,7 @@ class Panel:
     def hot_point_moved(self, key: str, where: tuple[float, float, float]) -> None:
         vec = self._hot_widgets.get(key)
         if vec is not None:
-            vec.value = _vec3(round(x, 4) for x in where)
-            # keep the session's copy equal to the rounded value (no echo solve)
-            self.app.session.targets[key] = _vec3(where)
+            vec.value = _rounded(where)
 
     # ---------------------------------------------------------------- measures
     def _build_measure_tab(self) -> None:
@@ -224,10 +224,10 @@ class Panel:
         weights = {k: float(s.value) for k, s in self.weights.items() if s.value > 0}
         if not weights:
             raise InputError("give at least one measure a weight above 0 (e.g. discomfort 1).")
-        self.app.session.edit(lambda data: data.__setitem__("measures", weights))
+        self.app.edit_task(lambda data: data.__setitem__("measures", weights))
 
     def _measure_html(self) -> str:
-        frame = self.app.session.last
+        frame = self.app.last
         optimised = self.app.task.spec.measures
         rows = []
         for name in MEASURES:
@@ -260,7 +260,7 @@ class Panel:
                 self.groups = {g: gui.add_checkbox(g, False) for g in app.model.group_names}
                 gui.add_button("Apply free groups").on_click(self._guard(self._apply_groups))
             self.self_collision = gui.add_checkbox("Self-collision", False)
-            self.self_collision.on_update(self._guard(lambda e: app.session.edit(
+            self.self_collision.on_update(self._guard(lambda e: app.edit_task(
                 lambda d: d.__setitem__("self_collision", bool(self.self_collision.value)))))
             with gui.add_folder("Obstacles"):
                 self.obstacle_type = gui.add_dropdown("Type", options=["box", "sphere",
@@ -282,13 +282,13 @@ class Panel:
                 human["mass"] = float(self.mass.value)
         else:
             human["percentile"] = float(self.percentile.value)
-        self.app.session.edit(lambda d: d.__setitem__("human", human))
+        self.app.edit_task(lambda d: d.__setitem__("human", human))
 
     def _apply_groups(self, event: Any) -> None:
         free = [g for g, box in self.groups.items() if box.value]
         if not free:
             raise InputError("choose at least one free DOF group (e.g. spine and right_arm).")
-        self.app.session.edit(lambda d: d.__setitem__("free", free))
+        self.app.edit_task(lambda d: d.__setitem__("free", free))
 
     def _add_obstacle(self, event: Any) -> None:
         kind = self.obstacle_type.value
@@ -301,7 +301,7 @@ class Panel:
             spec = {"type": "sphere", "center": c, "radius": s[0]}
         else:
             spec = {"type": "plane", "point": c, "normal": s}
-        self.app.session.edit(lambda d: d.setdefault("obstacles", []).append(spec))
+        self.app.edit_task(lambda d: d.setdefault("obstacles", []).append(spec))
 
     def _rebuild_obstacles(self, task: Task) -> None:
         gui, app = self.app.server.gui, self.app
@@ -314,15 +314,15 @@ class Panel:
                 gui.add_markdown("_none_")
             for k, o in enumerate(task.spec.obstacles):
                 where = obstacle_position(o.fields())
-                vec = gui.add_vector3(f"{k}: {o.type} [m]", _vec3(where), step=0.01)
+                vec = gui.add_vector3(f"{k}: {o.type} [m]", where, step=0.01)
                 vec.on_update(self._guard(lambda e, k=k, vec=vec: self._move_obstacle(k, vec)))
                 gui.add_button(f"Remove obstacle {k}", color="gray").on_click(self._guard(
-                    lambda e, k=k: app.session.edit(lambda d: d["obstacles"].pop(k))))
+                    lambda e, k=k: app.edit_task(lambda d: d["obstacles"].pop(k))))
 
     def _move_obstacle(self, k: int, vec: Any) -> None:
         value = [float(x) for x in vec.value]
 
-        self.app.session.edit(lambda data: move_obstacle(data["obstacles"][k], value))
+        self.app.edit_task(lambda data: move_obstacle(data["obstacles"][k], value))
 
     # ---------------------------------------------------------------- view
     def _build_view_tab(self) -> None:
@@ -358,13 +358,12 @@ class Panel:
 
     def _load_path(self, event: Any) -> None:
         from vitruvian.posture.taskfile import read_task_data
-        from vitruvian.viewer.app import posture_task_data
 
         path = field_path(self.app, self.path.value, "task file")
         data = posture_task_data(read_task_data(path), f"task file {str(path)!r}")
         if not isinstance(data, dict):
             raise InputError(f"task file {str(path)!r}: expected a mapping of task fields.")
-        self.app.session.replace(data, base=path.parent)
+        self.app.load_task(data, base=path.parent)
 
     def _load_upload(self, upload: Any) -> None:
         file = upload.value
@@ -379,9 +378,7 @@ class Panel:
                              f"{str(err).splitlines()[0]}") from err
         if not isinstance(data, dict):
             raise InputError(f"uploaded task {file.name!r}: expected a mapping of task fields.")
-        from vitruvian.viewer.app import posture_task_data
-
-        self.app.session.replace(posture_task_data(data, f"uploaded task {file.name!r}"))
+        self.app.load_task(posture_task_data(data, f"uploaded task {file.name!r}"))
 
     def _deliver(self, event: Any, name: str, content: bytes) -> None:
         out = self.app.output
@@ -393,16 +390,16 @@ class Panel:
             client.send_file_download(name, content)
 
     def _save_task(self, event: Any) -> None:
-        data = self.app.session.current_data()
+        data = self.app.task_file_data()
         self._deliver(event, "task.yaml", yaml.safe_dump(data, sort_keys=False).encode())
 
     def _export_json(self, event: Any) -> None:
         from vitruvian.io.posture_file import posture_to_dict
         from vitruvian.model import State
 
-        frame = self.app.session.last
+        frame = self.app.last
         extra = {"status": frame.status, "measures": frame.measures} if frame else {}
-        data = posture_to_dict(self.app.model, State(self.app.session.q), **extra)
+        data = posture_to_dict(self.app.model, State(self.app.q), **extra)
         self._deliver(event, "posture.json", json.dumps(data, indent=2, default=float).encode())
 
     def _export_glb(self, event: Any) -> None:
@@ -411,14 +408,14 @@ class Panel:
         skin = _skin_or_error(self.app)
         path = self.app.output / "posture.glb"
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_glb(path, self.app.model, skin, self.app.session.q)
+        write_glb(path, self.app.model, skin, self.app.q)
         self._deliver(event, "posture.glb", path.read_bytes())
 
     def _export_png(self, event: Any) -> None:
         from vitruvian.skin import render_posture
 
         skin = _skin_or_error(self.app)
-        picture = render_posture(self.app.model, self.app.session.q, skin=skin, view="iso")
+        picture = render_posture(self.app.model, self.app.q, skin=skin, view="iso")
         path = self.app.output / "posture.png"
         path.parent.mkdir(parents=True, exist_ok=True)
         picture.save(path)
@@ -446,18 +443,81 @@ class Panel:
             self.orient_left.value = "left_hand" in segments  # type: ignore[misc]
         self.refresh(force=True)
 
-    def refresh(self, force: bool = False) -> None:
-        from vitruvian.viewer.app import status_html
+    def envelope_changed(self) -> None:
+        """The reach envelope was shown, hidden or rebuilt."""
+        self.workspace.envelope_changed()
 
+    def zones_changed(self) -> None:
+        """A zone volume was loaded or removed."""
+        self.workspace.zones_changed()
+
+    def motion_changed(self) -> None:
+        """A motion was loaded."""
+        self.motion.motion_changed()
+
+    def body_changed(self) -> None:
+        """The task's body changed while a motion is loaded."""
+        self.motion.body_changed()
+
+    def refresh(self, force: bool = False) -> None:
         with self._lock:
-            frame = self.app.session.last
-            self.status.content = status_html(frame, self.app.rate(), self.app.session.compiled,
+            frame = self.app.last
+            self.status.content = status_html(frame, self.app.rate(), self.app.compiled,
                                               dict(self.app.task.spec.measures))
             self.measure_table.content = self._measure_html()
             self._last_refresh = time.perf_counter()
 
 
-def _skin_or_error(app: ViewerApp) -> Any:
+def status_html(frame: Frame | None, rate: float, compiled: bool,
+                optimised: dict[str, float] | None = None) -> str:
+    if frame is None:
+        return '<div id="vt-status" data-status="starting">starting…</div>'
+    colour = "#1f8a4c" if frame.ok else "#c0392b"
+    label = {"converged": "converged", "acceptable": "acceptable",
+             "infeasible": "unreachable — reaching as far as possible",
+             "unreachable": "unreachable — reaching as far as possible",
+             "standard ik": "standard IK"}.get(frame.status, frame.status)
+    errors = "".join(
+        f"<tr><td>{html.escape(k)}</td><td style='text-align:right'>"
+        f"{e * 1000:.1f} mm</td></tr>" for k, e in frame.target_errors.items())
+    fast = "compiled SQP" if compiled else "IPOPT (compiling SQP…)"
+    return (f'<div id="vt-status" data-status="{html.escape(frame.status)}" '
+            f'style="font-size:0.85em;line-height:1.5">'
+            f'<div style="font-weight:600;color:{colour}" id="vt-status-text">● '
+            f'{html.escape(label)}</div>'
+            f'<div>solve <b id="vt-solve-ms">{frame.solve_time * 1000:.1f}</b> ms · '
+            f'<b id="vt-rate">{rate:.0f}</b> postures/s · {html.escape(frame.solver)} '
+            f'<span style="color:#888">({fast})</span></div>'
+            f'<table style="width:100%;font-size:0.95em" id="vt-errors">'
+            f'<tr><td style="color:#888">target</td><td style="color:#888;text-align:right">'
+            f'error</td></tr>{errors}</table>{_measures_html(frame, optimised or {})}</div>')
+
+
+_SHORT = {"discomfort": "discomfort", "joint_displacement": "displacement", "effort": "effort",
+          "delta_potential_energy": "ΔPE [J²]", "vision": "vision"}
+
+
+def _measures_html(frame: Frame, optimised: dict[str, float]) -> str:
+    cells = []
+    for name, label in _SHORT.items():
+        value = frame.measures.get(name)
+        if value is None:
+            continue
+        style = "font-weight:600;color:#266eb4" if name in optimised else "color:#555"
+        cells.append(f"<tr><td style='{style}'>{label}{' ★' if name in optimised else ''}"
+                     f"</td><td style='text-align:right;{style}' id='vt-live-{name}'>"
+                     f"{value:.4g}</td></tr>")
+    return ("<table id='vt-live-measures' style='width:100%;font-size:0.95em;"
+            "border-top:1px solid #eee;margin-top:2px'>" + "".join(cells) + "</table>")
+
+
+def _rounded(where: Any) -> tuple[float, float, float]:
+    """A hot point as the panel shows it: to 0.1 mm [m]."""
+    x, y, z = as_vector3(where, "hot point")
+    return round(x, 4), round(y, 4), round(z, 4)
+
+
+def _skin_or_error(app: ViewerControls) -> Any:
     try:
         from vitruvian.skin import build_skin
 
@@ -466,4 +526,4 @@ def _skin_or_error(app: ViewerApp) -> Any:
         raise InputError(f"this export needs the skin ({err}); install vitruvian[skin].") from err
 
 
-__all__ = ["Panel", "io"]
+__all__ = ["Panel", "field_path", "move_obstacle", "obstacle_position", "status_html"]

@@ -19,7 +19,7 @@ from vitruvian.viewer.playback import SPEEDS, plot_data, torque_unit
 if TYPE_CHECKING:  # pragma: no cover
     from viser import uplot
 
-    from vitruvian.viewer.app import ViewerApp
+    from vitruvian.viewer.controls import ViewerControls
     from vitruvian.viewer.playback import MotionPlayer
 
 _MEASURE_LABELS = {"discomfort": "discomfort", "effort": "effort",
@@ -37,7 +37,7 @@ def _chain_label(chain: str) -> str:
 class WorkspaceTab:
     """Reach envelope (toggle, chain) and zones (folder, measure, cut planes)."""
 
-    def __init__(self, app: ViewerApp, tab: Any, guard: Any) -> None:
+    def __init__(self, app: ViewerControls, tab: Any, guard: Any) -> None:
         self.app, self.tab, self._guard = app, tab, guard
         gui = app.server.gui
         self.sliders: dict[str, Any] = {}
@@ -196,7 +196,7 @@ def _legend_html(layer: Any) -> str:
 class MotionTab:
     """Load a motion file, play/pause/scrub it, and plot a joint's torque live."""
 
-    def __init__(self, app: ViewerApp, tab: Any, guard: Any) -> None:
+    def __init__(self, app: ViewerControls, tab: Any, guard: Any) -> None:
         self.app, self.tab, self._guard = app, tab, guard
         gui = app.server.gui
         self._lock = threading.RLock()

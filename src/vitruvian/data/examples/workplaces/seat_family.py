@@ -29,9 +29,9 @@ ROAD = (15.0, 0.37, -0.30)
 def seat_family(layout=None):
     """``[(model, SeatingResult)]`` for the family in the car."""
     import vitruvian as vt
-    from vitruvian.environment.mesh import MeshObstacle
     from vitruvian.environment.seating import seat_manikin
     from vitruvian.environment.vehicle import VehicleLayout
+    from vitruvian.tasks.mesh import MeshObstacle
 
     layout = layout or VehicleLayout()
     interior = MeshObstacle.from_file(HERE / "car_interior.glb")
@@ -48,8 +48,8 @@ def picture(family, layout, path: Path, view: str = "side") -> Path:
     centre console, which stand between the camera and the drivers, are cut away)."""
     import trimesh
 
-    from vitruvian.environment.mesh import read_mesh
-    from vitruvian.skin.render import SceneMesh, render_meshes, vertex_normals
+    from vitruvian.io.mesh_files import read_mesh
+    from vitruvian.render.raster import SceneMesh, render_meshes, vertex_normals
     from vitruvian.skin.skin import build_skin
 
     meshes = []
@@ -85,9 +85,9 @@ def picture(family, layout, path: Path, view: str = "side") -> Path:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from vitruvian.environment.mesh import read_mesh
     from vitruvian.environment.sightlines import sight_lines
     from vitruvian.environment.vehicle import VehicleLayout, reachable
+    from vitruvian.io.mesh_files import read_mesh
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--png", type=Path, default=None, help="write the side-view picture")

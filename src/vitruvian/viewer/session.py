@@ -1,4 +1,5 @@
-"""The IK loop: hot-point updates in, postures out, on one worker thread.
+"""The viewer's session part: the editable task, its posture problem, the hot points, the
+warm start and the published results, with the IK worker that solves them. No viser here.
 
 Drag events arrive faster than postures can be solved only when a solve is slow (an
 unreachable hot point falls back to IPOPT's closest posture): the loop keeps just the latest
@@ -9,6 +10,10 @@ on the reach Jacobians (no human-performance measure).
 A task-structure change (hot points added or removed, free groups, obstacles, weights, body)
 rebuilds the problem on the worker; its compiled SQP is prepared by a background thread
 while the worker answers with IPOPT, so the page never freezes.
+
+:class:`IKSession` is the only viewer code that touches the posture problem: it solves each
+task's problem in its own :class:`~vitruvian.posture.session.PostureSession` (made on the
+worker's task rebuild, used only by the worker thread), which owns the warm start.
 """
 
 from __future__ import annotations
@@ -19,15 +24,25 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
-from vitruvian.errors import VitruvianError
-from vitruvian.kinematics import position, position_jacobian
+from vitruvian.errors import InputError, VitruvianError
+from vitruvian.geometry import as_vector3
+from vitruvian.kinematics import landmark_positions, position, position_jacobian, segment_poses
 from vitruvian.model import Model
 from vitruvian.posture import SolverOptions
-from vitruvian.posture.taskfile import Task, parse_task
+from vitruvian.posture.taskfile import Task, parse_task, read_task_data
+
+IKMode = Literal["advanced", "standard"]
+DEFAULT_TASK: dict = {
+    "name": "free reach", "human": {"sex": "male", "percentile": 50},
+    "free": ["spine", "right_arm"],
+    "targets": [{"point": "right_index_tip", "position": [0.45, -0.25, 1.20]}],
+    "measures": {"discomfort": 1.0},
+}
+HAND_AXIS = (0.0, 0.0, -1.0)          # the hand's long axis in its segment frame (fingers)
 
 
 @dataclass(frozen=True)
@@ -67,15 +82,17 @@ class IKSession:
         self.on_error = on_error or (lambda message: None)
         self.on_task = on_task or (lambda task: None)
         self.on_compiled: Callable[[], None] = lambda: None
-        self.mode = "advanced"                    # or "standard"
+        self.mode: IKMode = "advanced"
         self._lock = threading.Condition()
         self._pending: dict[str, Any] | None = None
         self._pending_time = 0.0
         self._rebuild: dict | None = None
+        self._building: dict | None = None       # the task object being rebuilt now
         self._stop = False
         self._sequence = 0
         self.compiled = False                    # the fast SQP is ready for this problem
         self.task: Task = parse_task(copy.deepcopy(data), base=base)
+        self._solver = self.task.problem.session()    # warm starts; used on the worker only
         self.data = copy.deepcopy(data)
         self.q = np.array(self.task.problem.q_initial)
         self.targets = dict(self.task.targets)
@@ -96,7 +113,8 @@ class IKSession:
         """Queue new hot-point positions/directions (latest wins); returns at once."""
         with self._lock:
             if targets:
-                self.targets.update({k: _vec3(v) for k, v in targets.items()})
+                self.targets.update({k: as_vector3(v, f"hot point {k!r}")
+                                     for k, v in targets.items()})
             if orientations:
                 self.orientations.update({k: tuple(float(x) for x in v)
                                           for k, v in orientations.items()})
@@ -105,11 +123,75 @@ class IKSession:
             self._pending_time = time.perf_counter()
             self._lock.notify_all()
 
+    def set_mode(self, mode: IKMode) -> None:
+        """Solve with ``"advanced"`` (the optimised posture problem) or ``"standard"`` IK
+        (damped least squares), and re-solve the current hot points."""
+        if mode not in ("advanced", "standard"):
+            raise InputError(f"IK mode {mode!r} is not known; choose 'advanced' or 'standard'.")
+        self.mode = mode
+        self.update()
+
+    def add_target(self, landmark: str) -> None:
+        """Make ``landmark`` a hot point where it is now; the limb that moves it (an arm for a
+        hand or finger point) becomes free if the task lists its free groups.
+
+        Raises:
+            InputError: the model has no such landmark.
+        """
+        model = self.model
+        if not model.has_landmark(landmark):
+            raise InputError(f"no landmark named {landmark!r}; see Model.landmark_names.")
+        if landmark in self.targets:
+            return
+        where = np.asarray(landmark_positions(model, self.q)[landmark], float)
+        group = limb_group(model, landmark)
+
+        def change(data: dict) -> None:
+            data.setdefault("targets", []).append(
+                {"point": landmark, "position": [round(float(x), 5) for x in where]})
+            free = data.get("free")
+            if free is not None and group is not None and group not in free:
+                data["free"] = list(free) + [group]       # let the limb move to reach it
+        self.edit(change)
+
+    def remove_target(self, key: str) -> None:
+        """Drop hot point ``key`` (and the orientation of its hand, for a fingertip)."""
+        def change(data: dict) -> None:
+            data["targets"] = [t for t in data.get("targets", [])
+                               if (t.get("key") or t["point"]) != key]
+            data["orientations"] = [o for o in data.get("orientations", [])
+                                    if not key.startswith(o["segment"].split("_")[0])
+                                    or not key.endswith("_tip")]
+        self.edit(change)
+
+    def set_orientation(self, segment: str, on: bool) -> None:
+        """Turn the orientation hot point of ``segment`` (e.g. right_hand) on, aiming where
+        the fingers point now, or off."""
+        poses = segment_poses(self.model, self.q)
+        direction = np.asarray(poses[segment])[:3, :3] @ np.array(HAND_AXIS)
+
+        def change(data: dict) -> None:
+            rest = [o for o in data.get("orientations", []) if o["segment"] != segment]
+            if on:
+                rest.append({"segment": segment, "axis": list(HAND_AXIS),
+                             "direction": [round(float(x), 5) for x in direction]})
+            data["orientations"] = rest
+        self.edit(change)
+
+    def turn(self, key: str, R_world_segment: np.ndarray) -> None:
+        """Aim orientation hot point ``key`` along the hand axis of a segment rotated by
+        ``R_world_segment`` (3, 3); queued like :meth:`update`."""
+        direction = np.asarray(R_world_segment, float) @ np.array(HAND_AXIS)
+        self.update(orientations={key: tuple(float(x) for x in direction)})
+
     def edit(self, change: Callable[[dict], None]) -> None:
         """Change the task structure: ``change(data)`` edits a copy of the task object; the
         problem is rebuilt on the worker (an invalid edit is reported and dropped)."""
         with self._lock:
-            data = copy.deepcopy(self._rebuild if self._rebuild is not None else self.data)
+            # on the latest task asked for: a pending edit, else the one being rebuilt (two
+            # quick edits must not lose the first), else the current task
+            latest = next(d for d in (self._rebuild, self._building, self.data) if d is not None)
+            data = copy.deepcopy(latest)
             for t in data.get("targets", []):
                 key = t.get("key") or t["point"]
                 if key in self.targets:
@@ -176,6 +258,9 @@ class IKSession:
                 if self._stop:
                     return
                 rebuild, self._rebuild = self._rebuild, None
+                if rebuild is not None:
+                    self._building = {k: v for k, v in copy.deepcopy(rebuild).items()
+                                      if k != "__reset__"}
                 request, self._pending = self._pending, None
                 arrived = self._pending_time
                 self._busy = True
@@ -192,6 +277,7 @@ class IKSession:
             finally:
                 with self._lock:
                     self._busy = False
+                    self._building = None
                     self._lock.notify_all()
 
     def _do_rebuild(self, data: dict) -> None:
@@ -199,6 +285,7 @@ class IKSession:
         task = parse_task(copy.deepcopy(data), base=self.base)   # raises → old task kept
         old_model = self.task.model
         self.task, self.data = task, data
+        self._solver = task.problem.session()
         self.compiled = False
         if reset:
             self.targets = dict(task.targets)
@@ -255,9 +342,9 @@ class IKSession:
         else:
             options = SolverOptions() if self.compiled else SolverOptions(solver="ipopt",
                                                                           compile=False)
-            initial = None if problem._warm is not None else self.q
-            result = problem.solve(targets=targets, orientations=orientations or None,
-                                   initial=initial, options=options, allow_failure=True)
+            initial = None if self._solver.warm is not None else self.q
+            result = self._solver.solve(targets=targets, orientations=orientations or None,
+                                        initial=initial, options=options, allow_failure=True)
             q = np.array(result.q)
             solve_time = time.perf_counter() - started
             frame = Frame(q, result.status.value, result.status.ok, dict(result.measures),
@@ -269,12 +356,6 @@ class IKSession:
         self.publish(frame)
         frame = _with(frame, latency=time.perf_counter() - arrived)
         self.last = frame
-
-
-def _vec3(v: Any) -> tuple[float, float, float]:
-    """A 3-vector of floats from any sequence of three numbers."""
-    x, y, z = (float(c) for c in v)
-    return x, y, z
 
 
 def _with(frame: Frame, **changes: Any) -> Frame:
@@ -315,3 +396,68 @@ def standard_ik(model: Model, q0: np.ndarray, problem: Any, targets: dict[str, A
         p = np.asarray(position(model, q, r.point, r.offset), float).ravel()
         errors[r.key] = float(np.linalg.norm(np.asarray(targets[r.key]) - p))
     return q, errors
+
+
+def limb_group(model: Model, landmark: str) -> str | None:
+    """The DOF group that moves a landmark: its arm for a finger or hand point."""
+    segment = model.segment(model.landmark(landmark).segment)
+    group = model.dofs[segment.parent_dof].group
+    if group.endswith("_hand"):
+        group = group.replace("_hand", "_arm")
+    return group if group in model.groups else None
+
+
+def default_chain(task: Task) -> str:
+    """The envelope chain of the first hot point's arm, with the spine."""
+    reaches = task.problem.reaches
+    side = "left" if reaches and reaches[0].point.startswith("left_") else "right"
+    return f"spine,{side}_arm"
+
+
+def posture_task_data(data: Any, where: str = "task") -> Any:
+    """A posture task object from a task object that may be a motion task (``vitruvian
+    motion`` files add ``duration``, ``time_steps``, ``path``, ``dynamics``…): the motion
+    fields are validated, then dropped; a motion task's defaults (free spine and right arm)
+    are kept. Anything else is returned unchanged.
+
+    Raises:
+        InputError: a bad motion field (named, with the allowed values).
+    """
+    if not isinstance(data, dict):
+        return data
+    from vitruvian.motion.taskfile import MotionTaskSpec
+    from vitruvian.posture.taskfile import TaskSpec, validate_spec
+
+    motion_keys = set(MotionTaskSpec.model_fields) - set(TaskSpec.model_fields)
+    if not motion_keys & set(data):
+        return data
+    validate_spec(MotionTaskSpec, data, where)
+    out = {k: v for k, v in data.items() if k not in motion_keys}
+    if "free" not in out:
+        default_free = MotionTaskSpec.model_fields["free"].get_default(call_default_factory=True)
+        out["free"] = list(default_free)
+    measures = {k: v for k, v in (out.get("measures") or {}).items() if k != "torque"}
+    out["measures"] = measures or {"discomfort": 1.0}
+    return out
+
+
+def task_data(task: str | Path | dict | None) -> tuple[dict, Path | None]:
+    """The task object of a task file, a task object or None (a free reach), and the folder
+    its relative paths refer to.
+
+    Raises:
+        InputError: a bad task file (named).
+    """
+    if task is None:
+        return dict(DEFAULT_TASK), None
+    if isinstance(task, dict):
+        return posture_task_data(task), None
+    from vitruvian.posture.taskfile import parse_task
+
+    path = Path(task)
+    where = f"task file {str(path)!r}"
+    data = posture_task_data(read_task_data(path), where)
+    if not isinstance(data, dict):
+        raise InputError(f"{where}: expected a mapping of task fields.")
+    parse_task(copy.deepcopy(data), where=where, base=path.parent)   # errors name the file
+    return data, path.parent
