@@ -144,3 +144,20 @@ def test_standard_ik_tracks_the_session_previous_posture(full_body):
     assert np.linalg.norm(second.q - first.q) < 0.2
     assert second.measures["effort"] == pytest.approx(float(vt.measures.effort(
         full_body, second.q, first.q, dofs=ik.objective_indices)), abs=1e-12)
+
+
+def test_every_ipopt_setting_reaches_the_solver(problem):
+    """A solve with other IPOPT options (``extra``, the constraint tolerance) gets an IPOPT
+    built with them, not the one an earlier solve left in the session's cache."""
+    from vitruvian.posture import SolverOptions
+
+    session = problem.session()
+    plain = session._ipopt("main", SolverOptions(), False)
+    assert session._ipopt("main", SolverOptions(), False) is plain
+    limited = session._ipopt("main", SolverOptions(extra={"max_iter": 1}), False)
+    assert limited is not plain
+    assert session._ipopt("main", SolverOptions(constraint_tolerance=1e-5), False) is not plain
+    p = problem.parameters({TIP: TARGETS[0]})
+    out = limited(x0=problem.q_initial[problem.free_indices], p=p, lbx=problem._lbx,
+                  ubx=problem._ubx, lbg=problem._lbg, ubg=problem._ubg)
+    assert limited.stats()["iter_count"] <= 1 and out is not None

@@ -413,7 +413,10 @@ class PostureSession:
     @B.holds_symbolic_lock
     def _ipopt(self, kind: str, options: SolverOptions, warm: bool) -> Any:
         problem = self.problem
-        key = f"{kind}:{warm}:{options.max_iterations}:{options.tolerance}:{options.print_level}"
+        # every setting that reaches IPOPT is part of the key (extra options included)
+        key = (f"{kind}:{warm}:{options.max_iterations}:{options.tolerance}:"
+               f"{options.constraint_tolerance}:{options.print_level}:"
+               f"{sorted((str(k), repr(v)) for k, v in options.extra.items())}")
         if key not in self._solvers:
             opts: dict[str, Any] = {
                 "ipopt.print_level": options.print_level, "print_time": False,

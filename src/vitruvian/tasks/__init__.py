@@ -12,6 +12,7 @@ True
 
 from vitruvian.tasks.base import Context, Kind, Parameter, Task, Term
 from vitruvian.tasks.kinematic import LookAt, Orientation, Reach
+from vitruvian.tasks.markers import Marker, MarkerTracking
 from vitruvian.tasks.obstacles import (
     BoxObstacle,
     CapsuleObstacle,
@@ -28,6 +29,8 @@ __all__ = [
     "Context",
     "Kind",
     "LookAt",
+    "Marker",
+    "MarkerTracking",
     "MeshObstacle",
     "ObstacleClearance",
     "Orientation",
