@@ -410,7 +410,6 @@ class PostureSession:
             int(stats.get("iter_count", 0))
 
     # ------------------------------------------------------------------ solver objects
-    @B.holds_symbolic_lock
     def _ipopt(self, kind: str, options: SolverOptions, warm: bool) -> Any:
         problem = self.problem
         # every setting that reaches IPOPT is part of the key (extra options included)
@@ -418,54 +417,60 @@ class PostureSession:
                f"{options.constraint_tolerance}:{options.print_level}:"
                f"{sorted((str(k), repr(v)) for k, v in options.extra.items())}")
         if key not in self._solvers:
-            opts: dict[str, Any] = {
-                "ipopt.print_level": options.print_level, "print_time": False,
-                "ipopt.sb": "yes", "ipopt.max_iter": options.max_iterations,
-                "ipopt.tol": options.tolerance,
-                "ipopt.constr_viol_tol": options.constraint_tolerance,
-                "error_on_fail": False}
-            lbg, ubg = (problem._lbg, problem._ubg) if kind == "main" else \
-                problem._closest_bounds
-            if np.any(lbg != ubg):
-                # many clearance inequalities: the adaptive barrier update needs far fewer
-                # iterations (measured ≈ 2× on the self-collision reaches)
-                opts["ipopt.mu_strategy"] = "adaptive"
-            if warm:
-                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
-                             "ipopt.warm_start_bound_push": 1e-9,
-                             "ipopt.warm_start_mult_bound_push": 1e-9})
-            opts.update({f"ipopt.{k}": v for k, v in options.extra.items()})
-            nlp = problem._nlp if kind == "main" else problem._closest_nlp
-            library = getattr(problem, "_ipopt_libraries", {}).get(kind)
-            if library is not None and Path(library).exists():    # see compile_ipopt
-                self._solvers[key] = casadi.nlpsol(f"posture_{kind}", "ipopt", str(library),
-                                                   opts)
-            else:
-                self._solvers[key] = casadi.nlpsol(f"posture_{kind}", "ipopt", nlp, opts)
+            # only building takes the lock (CasADi graphs); a cached solver does not
+            with B.SYMBOLIC_LOCK:
+                opts: dict[str, Any] = {
+                    "ipopt.print_level": options.print_level, "print_time": False,
+                    "ipopt.sb": "yes", "ipopt.max_iter": options.max_iterations,
+                    "ipopt.tol": options.tolerance,
+                    "ipopt.constr_viol_tol": options.constraint_tolerance,
+                    "error_on_fail": False}
+                lbg, ubg = (problem._lbg, problem._ubg) if kind == "main" else \
+                    problem._closest_bounds
+                if np.any(lbg != ubg):
+                    # many clearance inequalities: the adaptive barrier update needs far fewer
+                    # iterations (measured ≈ 2× on the self-collision reaches)
+                    opts["ipopt.mu_strategy"] = "adaptive"
+                if warm:
+                    opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                                 "ipopt.warm_start_bound_push": 1e-9,
+                                 "ipopt.warm_start_mult_bound_push": 1e-9})
+                opts.update({f"ipopt.{k}": v for k, v in options.extra.items()})
+                nlp = problem._nlp if kind == "main" else problem._closest_nlp
+                library = getattr(problem, "_ipopt_libraries", {}).get(kind)
+                if library is not None and Path(library).exists():    # see compile_ipopt
+                    self._solvers[key] = casadi.nlpsol(f"posture_{kind}", "ipopt", str(library),
+                                                       opts)
+                else:
+                    self._solvers[key] = casadi.nlpsol(f"posture_{kind}", "ipopt", nlp, opts)
         return self._solvers[key]
 
-    @B.holds_symbolic_lock
     def _warm_strategy(self, options: SolverOptions) -> Any:
         factory = self._warm_solver_factory
-        if factory is None and options.solver == "compiled" and options.compile:
-            from vitruvian import solvers
-
-            if solvers.available():
-                factory = solvers.CompiledSQP
-        key = f"sqp:{options.compile}" if factory is None else f"sqp:injected:{id(factory)}"
+        compiled = factory is None and options.solver == "compiled" and options.compile
+        key = "sqp:injected" if factory is not None else \
+            ("sqp:compiled" if compiled else f"sqp:{options.compile}")
         if key not in self._solvers:
-            self._solvers[key] = _DenseSQPStrategy(self.problem, options.compile) \
-                if factory is None else _InjectedStrategy(factory, self.problem)
+            # only building takes the lock (CasADi graphs); a cached solver does not
+            with B.SYMBOLIC_LOCK:
+                if compiled:
+                    from vitruvian import solvers
+
+                    # without a C compiler: the Python SQP (its functions on CasADi's VM)
+                    factory = solvers.CompiledSQP if solvers.available() else None
+                self._solvers[key] = _DenseSQPStrategy(self.problem, options.compile) \
+                    if factory is None else _InjectedStrategy(factory, self.problem)
         return self._solvers[key]
 
-    @B.holds_symbolic_lock
     def _reporter(self, compile: bool) -> Any:
         key = f"report:{compile}"
         if key not in self._solvers:
-            from vitruvian._codegen import native_function
+            # only building takes the lock (CasADi graphs); a cached solver does not
+            with B.SYMBOLIC_LOCK:
+                from vitruvian._codegen import native_function
 
-            self._solvers[key] = native_function(self.problem._report_expr, enabled=compile,
-                                                 optimisation="-O1")
+                self._solvers[key] = native_function(self.problem._report_expr, enabled=compile,
+                                                     optimisation="-O1")
         return self._solvers[key]
 
     def _result(self, x: np.ndarray, p: np.ndarray, status: Status, iterations: int,
