@@ -127,10 +127,26 @@ def _relaxed(lower: np.ndarray, upper: np.ndarray, theta: float
             np.where(upper < 0, theta * upper, upper))
 
 
+@dataclass(frozen=True)
+class _RowLayout:
+    """Where the equality rows are (computed once per solve, not per iteration)."""
+
+    eq: np.ndarray
+    rest: np.ndarray
+    #: The equality rows come first, so ``J`` is already in the QP's row order (no copy).
+    ordered: bool
+
+    @classmethod
+    def of(cls, equality: np.ndarray) -> _RowLayout:
+        equality = np.asarray(equality, dtype=bool)
+        eq, rest = np.flatnonzero(equality), np.flatnonzero(~equality)
+        return cls(eq, rest, bool(np.all(equality[:eq.size])))
+
+
 def qp_step(qp: WarmStartedQP | None, G: np.ndarray, grad: np.ndarray, J: np.ndarray,
             g: np.ndarray, lbg: np.ndarray, ubg: np.ndarray, equality: np.ndarray,
-            d_lo: np.ndarray, d_up: np.ndarray, rho: float, powell: tuple[float, ...]
-            ) -> tuple[np.ndarray, np.ndarray] | str:
+            d_lo: np.ndarray, d_up: np.ndarray, rho: float, powell: tuple[float, ...],
+            layout: _RowLayout | None = None) -> tuple[np.ndarray, np.ndarray] | str:
     """The SQP step: minimise ½dᵀGd + ∇fᵀd subject to the linearised constraints
     (equality rows ``J d = −θ (g − lbg)``, the others ``lbg − g ≤ J d ≤ ubg − g`` relaxed) and
     ``d_lo ≤ d ≤ d_up``.
@@ -139,34 +155,42 @@ def qp_step(qp: WarmStartedQP | None, G: np.ndarray, grad: np.ndarray, J: np.nda
         qp: The warm-started DAQP solver for this problem's row layout (equality rows first,
             then the others), or None for the quadprog fallback.
         rho: The weight of a ``ρ J_eqᵀJ_eq`` term in G (its multiplier share is removed).
+        layout: ``_RowLayout.of(equality)``, when the caller keeps it across iterations.
 
     Returns:
         (d, λ) with DAQP's multiplier sign, or the reason the QP had no solution.
     """
-    eq = np.flatnonzero(equality)
-    rest = np.flatnonzero(~equality)
+    rows = _RowLayout.of(equality) if layout is None else layout
+    eq, rest = rows.eq, rows.rest
     failure = "infeasible"
+    if rows.ordered:
+        J_qp, lbg_qp, ubg_qp, g_qp = J, lbg, ubg, g
+    else:
+        order = np.concatenate([eq, rest])
+        J_qp, lbg_qp, ubg_qp, g_qp = J[order], lbg[order], ubg[order], g[order]
+    k = eq.size
+    residual = g_qp[:k] - lbg_qp[:k]
+    lower_all, upper_all = lbg_qp - g_qp, ubg_qp - g_qp
     for theta in powell:
-        lower, upper = _relaxed(lbg[rest] - g[rest], ubg[rest] - g[rest], theta)
-        residual = g[eq] - lbg[eq]
         target = -theta * residual
+        lower, upper = _relaxed(lower_all[k:], upper_all[k:], theta)
         if qp is not None:
-            solution = qp.solve(G, grad, np.vstack([J[eq], J[rest]]),
-                                np.concatenate([target, lower]),
+            solution = qp.solve(G, grad, J_qp, np.concatenate([target, lower]),
                                 np.concatenate([target, upper]), d_lo, d_up)
             if solution is None:
                 continue
             d, mult = solution
-            lam = np.zeros(lbg.size)
-            lam[eq] = mult[:eq.size] - rho * theta * residual
-            lam[rest] = mult[eq.size:]
+            lam = np.empty(lbg.size)
+            lam[eq] = mult[:k] - rho * theta * residual
+            lam[rest] = mult[k:]
             return d, lam
-        result = _quadprog_step(G, grad, J[eq], J[rest], target, lower, upper, d_lo, d_up)
+        result = _quadprog_step(G, grad, J_qp[:k], J_qp[k:], target, lower, upper, d_lo,
+                                d_up)
         if isinstance(result, str):
             failure = result
             continue
         d, mult_eq, mult_rest = result
-        lam = np.zeros(lbg.size)
+        lam = np.empty(lbg.size)
         lam[eq] = mult_eq - rho * theta * residual
         lam[rest] = mult_rest
         return d, lam
@@ -200,6 +224,11 @@ def _quadprog_step(G: np.ndarray, grad: np.ndarray, J_eq: np.ndarray, J_rest: np
 
 def _violation(g: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> np.ndarray:
     return np.maximum(np.maximum(lbg - g, g - ubg), 0.0)
+
+
+def _largest(v: np.ndarray) -> float:
+    """max(v), 0 for an empty v (the ndarray method: no numpy wrapper in the hot loop)."""
+    return float(v.max()) if v.size else 0.0
 
 
 def _second_order_correction(strategy: SQPStrategy, x: np.ndarray, d: np.ndarray,
@@ -236,6 +265,7 @@ def sqp(strategy: SQPStrategy, x0: np.ndarray, p: np.ndarray, lbx: np.ndarray,
         lam0: Starting multipliers (DAQP's sign); zeros when missing or of another size.
     """
     lbg, ubg = strategy.lbg, strategy.ubg
+    layout = _RowLayout.of(strategy.equality)
     x = np.clip(np.asarray(x0, dtype=float), lbx, ubx)
     lam = np.zeros(lbg.size) if lam0 is None or len(lam0) != lbg.size \
         else np.array(lam0, dtype=float)
@@ -251,30 +281,30 @@ def sqp(strategy: SQPStrategy, x0: np.ndarray, p: np.ndarray, lbx: np.ndarray,
         if damping is not None:
             G = G + damping * np.eye(strategy.n)
         solution = qp_step(qp, G, grad, J, g, lbg, ubg, strategy.equality, lbx - x, ubx - x,
-                           rho, settings.powell)
+                           rho, settings.powell, layout)
         if isinstance(solution, str):
             return SQPOutcome(x, lam, False, iteration, f"QP subproblem infeasible "
                               f"({solution})" if solution != "infeasible"
                               else "QP subproblem infeasible")
         d, lam_new = solution
         violation = _violation(g, lbg, ubg)
-        it = Iterate(f=f, step=float(np.max(np.abs(d), initial=0.0)),
-                     violation=float(np.max(violation, initial=0.0)),
+        it = Iterate(f=f, step=_largest(np.abs(d)), violation=_largest(violation),
                      predicted=-(float(grad @ d) + 0.5 * float(d @ G @ d)),
                      damping=0.0 if damping is None else damping, accepted_full=accepted_full)
         if strategy.converged_before_step(it):
             return SQPOutcome(x, lam_new, True, iteration, "converged")
         # the penalty stays above the multipliers; it may fall again after a spurious spike
-        nu = max(0.5 * nu, 1.1 * float(np.max(np.abs(lam_new), initial=0.0)), 1e-3)
-        phi0 = f + nu * float(np.sum(violation))
+        nu = max(0.5 * nu, 1.1 * _largest(np.abs(lam_new)), 1e-3)
+        total_violation = float(violation.sum())
+        phi0 = f + nu * total_violation
         history.append(phi0)
         reference = max(history[-settings.nonmonotone:])
-        slope = float(grad @ d) - nu * float(np.sum(violation))
+        slope = float(grad @ d) - nu * total_violation
         t = 1.0
         while True:
             x_trial = np.clip(x + t * d, lbx, ubx)
             f_t, g_t = strategy.evaluate(x_trial, p)
-            phi = f_t + nu * float(np.sum(_violation(g_t, lbg, ubg)))
+            phi = f_t + nu * float(_violation(g_t, lbg, ubg).sum())
             if phi <= reference + 1e-4 * t * min(slope, 0.0) or t < 1e-3:
                 break
             if t == 1.0 and settings.second_order_correction:
@@ -282,7 +312,7 @@ def sqp(strategy: SQPStrategy, x0: np.ndarray, p: np.ndarray, lbx: np.ndarray,
                                                      lbx, ubx)
                 if corrected is not None:
                     x_c, f_c, g_c = corrected
-                    if f_c + nu * float(np.sum(_violation(g_c, lbg, ubg))) <= \
+                    if f_c + nu * float(_violation(g_c, lbg, ubg).sum()) <= \
                             reference + 1e-4 * min(slope, 0.0):
                         x_trial, f_t, g_t = x_c, f_c, g_c
                         break
@@ -297,8 +327,7 @@ def sqp(strategy: SQPStrategy, x0: np.ndarray, p: np.ndarray, lbx: np.ndarray,
                 damping = min(damping * 4.0 / t, 1e6)
         x = x_trial
         lam = lam + t * (lam_new - lam)
-        if strategy.converged_after_step(it, t == 1.0,
-                                         float(np.max(_violation(g_t, lbg, ubg), initial=0.0))):
+        if strategy.converged_after_step(it, t == 1.0, _largest(_violation(g_t, lbg, ubg))):
             return SQPOutcome(x, lam, True, iteration, "converged")
     return SQPOutcome(x, lam, False, settings.max_iterations, "maximum iterations")
 

@@ -92,6 +92,41 @@ def test_a_marker_not_seen_is_ignored(full_body, tracking):
     np.testing.assert_allclose(result.q[arm], q_true[arm], atol=5e-4)
 
 
+def test_trial_marker_ik_is_built_on_the_task(full_body):
+    """The trial IK (mocap.ik.VitruvianMarkerIK) takes its cost from a MarkerTracking task:
+    with per-marker weights, a whole trial solved frame by frame lands on the optimum the
+    posture problem finds for the same task, frame by frame."""
+    from vitruvian.mocap.ik import VitruvianMarkerIK
+
+    weighted = tuple(Marker(m.name, m.segment, m.offset, weight=1.0 + 0.5 * k)
+                     for k, m in enumerate(MARKERS))
+    task = MarkerTracking(weighted, weight=1e4)
+    arm = full_body.group_indices(["right_arm"])
+    trial = VitruvianMarkerIK(full_body, task, arm, np.array(full_body.neutral))
+    assert trial.task is task
+    np.testing.assert_array_equal(trial.weights, [1.0 + 0.5 * k for k in range(len(MARKERS))])
+
+    rng = np.random.default_rng(11)
+    q_true = _known_posture(full_body)
+    frames = []
+    for k in range(3):                      # a short trial: the arm moves, markers are noisy
+        q = q_true.copy()
+        q[full_body.dof_index("right_elbow_flexion")] += 0.1 * k
+        frames.append(_markers_at(full_body, q) + rng.normal(0, 0.004, (len(MARKERS), 3)))
+    frames[1][2] = np.nan                   # RUA1 not seen in the middle frame
+    solved = trial.solve(np.array(frames), tolerance=1e-10)
+    assert np.all(solved.converged)
+
+    problem = PostureProblem(full_body, [task], [JointDisplacement(weight=1e-12)],
+                             free=["right_arm"])
+    for k, measured in enumerate(frames):
+        ours = problem.solve(values={"markers": task.frame_values(
+            measured, task.marker_weights)}).q
+        np.testing.assert_allclose(solved.q[k, arm], ours[arm], atol=2e-3)
+    with pytest.raises(ProblemError, match="weight of marker 'A'"):
+        Marker("A", "right_hand", weight=-1.0)
+
+
 def test_bad_marker_input_names_the_field(full_body, tracking):
     problem, _ = tracking
     with pytest.raises(ProblemError, match=r"shape \(8, 3\)"):

@@ -161,3 +161,29 @@ def test_every_ipopt_setting_reaches_the_solver(problem):
     out = limited(x0=problem.q_initial[problem.free_indices], p=p, lbx=problem._lbx,
                   ubx=problem._ubx, lbg=problem._lbg, ubg=problem._ubg)
     assert limited.stats()["iter_count"] <= 1 and out is not None
+
+
+def test_problem_reset_clears_only_the_calling_threads_default_session(problem):
+    """One reset semantics for posture and motion problems (vitruvian._sessions): a reset in
+    one thread never changes what another thread's next solve starts from."""
+    problem.reset()
+    problem.solve(targets={TIP: TARGETS[0]})
+    mine = problem.default_session()
+    assert mine.warm is not None
+    explicit = problem.session()
+    explicit.solve(targets={TIP: TARGETS[1]})
+    seen: dict[str, Any] = {}
+
+    def other_thread() -> None:
+        problem.solve(targets={TIP: TARGETS[2]})
+        seen["theirs"] = problem.default_session()
+        problem.reset()
+        seen["warm_after_reset"] = seen["theirs"].warm
+
+    worker = threading.Thread(target=other_thread)
+    worker.start()
+    worker.join()
+    assert seen["theirs"] is not mine and seen["warm_after_reset"] is None
+    assert mine.warm is not None and explicit.warm is not None   # untouched by their reset
+    problem.reset()
+    assert mine.warm is None and explicit.warm is not None

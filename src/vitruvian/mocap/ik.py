@@ -26,19 +26,10 @@ from vitruvian.kinematics import Kinematics
 from vitruvian.mocap.landmarks import rigid_fit
 from vitruvian.mocap.markerset import MarkerSet
 from vitruvian.model import Model
+from vitruvian.tasks import Context, Marker, MarkerTracking
 
 _PELVIS = ("pelvis_tx", "pelvis_ty", "pelvis_tz", "pelvis_rotation", "pelvis_list",
            "pelvis_tilt")
-
-
-@dataclass(frozen=True)
-class ModelPoint:
-    """A point tracked by the IK: ``offset`` [m] in the frame of ``segment``."""
-
-    name: str
-    segment: str
-    offset: np.ndarray
-    weight: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -105,14 +96,14 @@ def free_indices(model: Model, marker_set: MarkerSet | None = None,
 
 
 def model_points(model: Model, marker_set: MarkerSet, names: Sequence[str] | None = None
-                 ) -> list[ModelPoint]:
+                 ) -> list[Marker]:
     """The set's markers as points on ``model`` (offsets resolved; see MarkerSpec.offset_on)."""
     chosen = marker_set.marker_names if names is None else names
-    return [ModelPoint(spec.name, spec.segment, spec.offset_on(model), spec.weight)
+    return [Marker(spec.name, spec.segment, spec.offset_on(model), spec.weight)
             for spec in (marker_set.marker(n) for n in chosen)]
 
 
-def point_positions(model: Model, q: np.ndarray, points: Sequence[ModelPoint]) -> np.ndarray:
+def point_positions(model: Model, q: np.ndarray, points: Sequence[Marker]) -> np.ndarray:
     """World positions (..., m, 3) [m] of ``points`` for postures ``q`` (..., n_dof)."""
     kin = Kinematics(model, np.asarray(q, dtype=float))
     return np.stack([np.asarray(kin.position(p.segment, p.offset)) for p in points], axis=-2)
@@ -121,9 +112,17 @@ def point_positions(model: Model, q: np.ndarray, points: Sequence[ModelPoint]) -
 class VitruvianMarkerIK:
     """Marker IK of a fixed list of points on vitruvian's model, compiled once.
 
+    The cost is the protocol task :class:`vitruvian.tasks.MarkerTracking` (``self.task``): its
+    model markers, built in a :class:`vitruvian.tasks.Context` of the free DOFs, and its
+    per-marker weights go to the dedicated least-squares solver
+    :class:`vitruvian.mocap.solver.MarkerIK`. The same task in a
+    :class:`vitruvian.posture.PostureProblem` gives the same optimum (tested), there combined
+    with any other task or measure.
+
     Args:
         model: The (scaled) model.
-        points: Tracked points (segment, offset [m], weight).
+        points: Tracked markers (:class:`vitruvian.tasks.Marker`: segment, offset [m],
+            weight), or the :class:`vitruvian.tasks.MarkerTracking` task itself.
         free: Indices of the free DOFs.
         base: Posture of the fixed DOFs (n_dof,) [rad or m].
         compile: Compile the derivatives to C (False: CasADi's virtual machine). Compiling
@@ -133,28 +132,32 @@ class VitruvianMarkerIK:
             "gauss_newton" (JᵀWJ), see MarkerIK.
     """
 
-    def __init__(self, model: Model, points: Sequence[ModelPoint], free: np.ndarray,
+    def __init__(self, model: Model, points: Sequence[Marker] | MarkerTracking,
+                 free: np.ndarray,
                  base: np.ndarray, *, compile: bool = False,
                  hessian: Literal["exact", "gauss_newton"] = "exact") -> None:
         from vitruvian.mocap.solver import MarkerIK
 
-        if not points:
+        if not isinstance(points, MarkerTracking) and not points:
             raise ProblemError("marker IK needs at least one tracked marker.")
+        #: The cost, as a protocol task.
+        self.task = points if isinstance(points, MarkerTracking) else MarkerTracking(
+            tuple(points))
+        self.task.check(model)
         self.model = model
-        self.points = tuple(points)
+        self.points = self.task.markers
         self.free = np.asarray(free, dtype=int)
         self.base = np.array(base, dtype=float)
         q_free = casadi.SX.sym("q", len(self.free))
         q_full = casadi.SX(self.base)
         for k, i in enumerate(self.free):
             q_full[int(i)] = q_free[k]
-        kin = Kinematics(model, q_full)
-        markers = casadi.vertcat(*[casadi.vec(kin.position(p.segment, p.offset))
-                                   for p in self.points])
+        context = Context(model, q_full, free=self.free)
+        markers = self.task.model_markers(context.kinematics)
         self.solver = MarkerIK(q_free, markers, model.lower[self.free], model.upper[self.free],
                                name=f"vitruvian_ik_{len(self.free)}_{len(self.points)}",
                                hessian=hessian, compile=compile)
-        self.weights = np.array([p.weight for p in self.points], dtype=float)
+        self.weights = np.array(self.task.marker_weights, dtype=float)
 
     def full(self, q_free: np.ndarray) -> np.ndarray:
         """Full postures (..., n_dof) from free coordinates (..., n_free)."""
@@ -350,5 +353,5 @@ def motion_dict(model: Model, result: MarkerIKResult, *, name: str = "",
             "model": model_to_dict(model)}
 
 
-__all__ = ["MarkerIKResult", "ModelPoint", "VitruvianMarkerIK", "base_posture", "free_indices",
+__all__ = ["MarkerIKResult", "VitruvianMarkerIK", "base_posture", "free_indices",
            "marker_ik", "model_points", "motion_dict", "point_positions"]

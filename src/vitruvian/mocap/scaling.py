@@ -38,10 +38,11 @@ from vitruvian.anthropometry import Anthropometry
 from vitruvian.anthropometry.body import LENGTH_SEGMENTS
 from vitruvian.errors import InputError
 from vitruvian.kinematics import Kinematics
-from vitruvian.mocap.ik import ModelPoint, VitruvianMarkerIK, base_posture, free_indices
+from vitruvian.mocap.ik import VitruvianMarkerIK, base_posture, free_indices
 from vitruvian.mocap.landmarks import joint_centres, static_positions
 from vitruvian.mocap.markerset import MarkerSet, landmark_in_segment, marker_set_from_dict
 from vitruvian.model import Model
+from vitruvian.tasks import Marker
 
 _TRUNK_PIECES = ("lower_trunk", "middle_trunk", "upper_trunk")
 STATIC_COORDINATE_WEIGHT = 1e-4     # [1/rad²] pull toward the base posture in the static solve
@@ -131,13 +132,13 @@ def measure_lengths(marker_set: MarkerSet, points: Mapping[str, np.ndarray]
 
 
 def static_targets(model: Model, marker_set: MarkerSet, static: Mapping[str, np.ndarray],
-                   centres: Mapping[str, np.ndarray]) -> tuple[list[ModelPoint], np.ndarray]:
+                   centres: Mapping[str, np.ndarray]) -> tuple[list[Marker], np.ndarray]:
     """Points on ``model`` and their measured static positions for the static-posture IK."""
-    points: list[ModelPoint] = []
+    points: list[Marker] = []
     measured: list[np.ndarray] = []
     for centre in marker_set.joint_centres:
         lm = model.landmark(centre.name)
-        points.append(ModelPoint(centre.name, lm.segment, np.array(lm.position), centre.weight))
+        points.append(Marker(centre.name, lm.segment, np.array(lm.position), centre.weight))
         measured.append(np.asarray(centres[centre.name]))
         if centre.segment is None or centre.axis is None:
             continue
@@ -148,16 +149,16 @@ def static_targets(model: Model, marker_set: MarkerSet, static: Mapping[str, np.
             if a in static and b in static:
                 half = 0.5 * float(np.linalg.norm(static[b] - static[a]))
                 for point, sign in ((a, -1.0), (b, 1.0)):
-                    points.append(ModelPoint(point, centre.segment, c + sign * half * axis,
+                    points.append(Marker(point, centre.segment, c + sign * half * axis,
                                              AXIS_WEIGHT * centre.weight))
                     measured.append(np.asarray(static[point]))
         elif centre.points[0] in static:
-            points.append(ModelPoint(centre.points[0], centre.segment,
+            points.append(Marker(centre.points[0], centre.segment,
                                      c - centre.distance * axis, centre.weight))
             measured.append(np.asarray(static[centre.points[0]]))
     for spec in marker_set.markers:
         if spec.has_prior() and spec.name in static:
-            points.append(ModelPoint(spec.name, spec.segment, spec.offset_on(model), spec.weight))
+            points.append(Marker(spec.name, spec.segment, spec.offset_on(model), spec.weight))
             measured.append(np.asarray(static[spec.name]))
     if not points:
         raise InputError(f"marker set {marker_set.name!r} gives nothing to solve the static "

@@ -25,8 +25,6 @@ initial posture (n_dof), the tasks' refreshed parameters (mesh contacts).
 
 from __future__ import annotations
 
-import threading
-import weakref
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -36,6 +34,7 @@ import numpy as np
 
 from vitruvian import _backend as B
 from vitruvian import measures
+from vitruvian._sessions import SessionOwner
 from vitruvian.errors import ProblemError, UnknownNameError
 from vitruvian.measures.core import DEFAULT_LOOK_AT, MEASURES, REPORTED_MEASURES, Measure
 from vitruvian.model import Model, State
@@ -67,7 +66,7 @@ EXTRA_DOF_WEIGHT = 1e4
 #: Rounds of mesh re-query and re-solve before a remaining penetration is reported.
 CONTACT_ROUNDS = 6
 
-class PostureProblem:
+class PostureProblem(SessionOwner):
     """A posture-prediction problem (Abdel-Malek et al. 2006, §3): tasks, weighted measures,
     free DOFs, obstacles.
 
@@ -181,8 +180,7 @@ class PostureProblem:
         """The problem's definition; the CasADi graph is rebuilt on unpickling (so problems
         can be sent to process pools). Sessions (warm starts) are not sent."""
         return {k: v for k, v in self.__dict__.items()
-                if k not in self._built_names and k not in ("_local", "_sessions",
-                                                            "_sessions_lock")}
+                if k not in self._built_names and k not in self._SESSION_ATTRIBUTES}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -191,11 +189,6 @@ class PostureProblem:
         with B.SYMBOLIC_LOCK:
             self._build()
         self._built_names = frozenset(set(self.__dict__) - before)
-
-    def _init_sessions(self) -> None:
-        self._local = threading.local()
-        self._sessions: weakref.WeakSet[Any] = weakref.WeakSet()
-        self._sessions_lock = threading.Lock()
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -467,9 +460,7 @@ class PostureProblem:
         if closest and self.has_targets:
             libraries["closest"] = compile_nlp(self._closest_nlp, name="vt_posture_closest")
         self._ipopt_libraries = {k: v for k, v in libraries.items() if v is not None}
-        with self._sessions_lock:
-            sessions = list(self._sessions)
-        for session in sessions:
+        for session in self._live_sessions():
             session._forget_ipopt(set(libraries))
         return "main" in self._ipopt_libraries
 
@@ -489,27 +480,7 @@ class PostureProblem:
         """
         from vitruvian.posture.session import PostureSession
 
-        session = PostureSession(self, warm_solver=warm_solver)
-        with self._sessions_lock:
-            self._sessions.add(session)
-        return session
-
-    def default_session(self) -> Any:
-        """The calling thread's default session (used by :meth:`solve`)."""
-        session = getattr(self._local, "session", None)
-        if session is None:
-            session = self.session()
-            self._local.session = session
-        return session
-
-    def reset(self) -> None:
-        """Forget the previous solution of the calling thread's default session (the one
-        :meth:`solve` uses): its next solve starts cold, exactly as a first one (results then
-        do not depend on what was solved before, e.g. in parallel sweeps). Sessions made with
-        :meth:`session` are reset with their own ``reset()``."""
-        session = getattr(self._local, "session", None)
-        if session is not None:
-            session.reset()
+        return self._register_session(PostureSession(self, warm_solver=warm_solver))
 
     def solve(self, targets: Mapping[str, Any] | None = None, *,
               orientations: Mapping[str, Any] | None = None, look_at: Any = None,

@@ -7,12 +7,16 @@ marker (a point fixed on a segment) and ``m_i`` the measured position. Measured 
 weights are NLP parameters, so one problem tracks every frame of a trial; a marker missing in
 a frame gets weight 0. As a protocol task it combines with every other task and measure of a
 posture or motion problem (a reach, joint limits, obstacles, the human-like measure as a
-prior); :class:`vitruvian.mocap.MarkerIK` is the fast dedicated per-frame solver of the same
-cost.
+prior). Trial marker IK (:class:`vitruvian.mocap.ik.VitruvianMarkerIK`, the ``vitruvian mocap
+ik`` command) is built on this task too: it takes the model markers of a
+:class:`MarkerTracking` (:meth:`MarkerTracking.model_markers`) and its per-marker weights and
+hands them to a solver specialised for this one cost (:class:`vitruvian.mocap.solver.MarkerIK`:
+projected Levenberg–Marquardt, one compiled call per iteration, warm-started frame to frame).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -36,15 +40,23 @@ class Marker:
         name: The marker's label in the capture (``"RLEP"``).
         segment: The segment it sits on (a model segment name).
         offset: Its position in the segment frame [m].
+        weight: Its weight in the tracking cost (OpenSim's marker task weight) [1]; the
+            default of the ``"weights"`` parameter.
     """
 
     name: str
     segment: str
-    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    offset: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0)
+    weight: float = 1.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "offset",
                            as_vector3(self.offset, f"offset of marker {self.name!r}"))
+        weight = float(self.weight)
+        if not (math.isfinite(weight) and weight >= 0):
+            raise ProblemError(f"weight of marker {self.name!r} is {self.weight!r}; expected a "
+                               f"finite number >= 0.")
+        object.__setattr__(self, "weight", weight)
 
 
 @dataclass(frozen=True)
@@ -52,9 +64,9 @@ class MarkerTracking(Task):
     """Bring the model markers onto measured positions, in the weighted least-squares sense.
 
     Parameters (``solve(values={key: {...}})``): ``"positions"``, the measured positions
-    ``(m, 3)`` [m] in marker order, and ``"weights"``, ``(m,)`` non-negative (default 1
-    each). A marker not seen in a frame gets weight 0; :meth:`frame_values` turns a frame
-    with NaN rows into both.
+    ``(m, 3)`` [m] in marker order, and ``"weights"``, ``(m,)`` non-negative (default each
+    marker's ``weight``). A marker not seen in a frame gets weight 0; :meth:`frame_values`
+    turns a frame with NaN rows into both.
 
     Args:
         markers: The model markers.
@@ -111,8 +123,13 @@ class MarkerTracking(Task):
         m = len(self.markers)
         return (Parameter("positions", 3 * m, unit="m", convert=self._positions,
                           describe="measured marker positions", example=f"a ({m}, 3) array"),
-                Parameter("weights", m, default=(1.0,) * m, convert=self._weights,
+                Parameter("weights", m, default=self.marker_weights, convert=self._weights,
                           describe="marker weights"))
+
+    @property
+    def marker_weights(self) -> tuple[float, ...]:
+        """Each marker's own weight, in marker order (the ``"weights"`` default)."""
+        return tuple(m.weight for m in self.markers)
 
     def model_markers(self, kin: Any) -> Any:
         """The model markers' world positions, a CasADi column (x₀, y₀, z₀, x₁, …) [m]."""
