@@ -22,6 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine_report, markdown_table
 
 import vitruvian.tissue as vtt
+from vitruvian.tissue.assembly import Discretisation
+from vitruvian.tissue.verify import thick_cylinder_displacement, verify_thick_cylinder
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -67,7 +69,7 @@ def assembly_table() -> str:
     for degree, elements in ((2, (2, 2, 15)), (2, (3, 3, 30)), (2, (4, 4, 45)), (3, (2, 2, 15)),
                              (3, (3, 3, 30))):
         muscle = base.refine(degree=degree, elements=elements)
-        disc = vtt.Discretisation(muscle, vtt.MuscleMaterial())
+        disc = Discretisation(muscle, vtt.MuscleMaterial())
         u = 1e-6 * rng.standard_normal(disc.n_dofs)  # small: no element may invert
         disc.assemble(u, 1.0)  # warm-up (CasADi map for this size)
         full, _, _ = timed(lambda disc=disc, u=u: disc.assemble(u, 1.0), 5)
@@ -104,8 +106,8 @@ def skfem_error(n: int) -> tuple[float, int]:
 
     def exact(w):
         rr = np.sqrt(w.x[0] ** 2 + w.x[1] ** 2)
-        ur = vtt.thick_cylinder_displacement(rr, inner=inner, outer=outer, wall_displacement=delta,
-                                             shear_modulus=mu, bulk_modulus=kappa)
+        ur = thick_cylinder_displacement(rr, inner=inner, outer=outer, wall_displacement=delta,
+                                         shear_modulus=mu, bulk_modulus=kappa)
         return ur * w.x[0] / rr, ur * w.x[1] / rr
 
     @skfem.Functional
@@ -127,7 +129,7 @@ def comparison_table() -> str:
     rows = []
     for degree, n in ((2, 2), (2, 4), (2, 8), (3, 2), (3, 4), (3, 8)):
         t0 = time.perf_counter()
-        check = vtt.verify_thick_cylinder(degree, n)
+        check = verify_thick_cylinder(degree, n)
         rows.append([f"IGA NURBS p={degree}", f"{n}x{n}", check.n_free_dofs,
                      f"{check.l2_error:.2e}",
                      f"{time.perf_counter() - t0:.2f}"])

@@ -29,6 +29,7 @@ def main(out_dir: str | Path = "out") -> None:
 
     from vitruvian.cli.model_commands import print_model_summary
     from vitruvian.environment import MeshObstacle
+    from vitruvian.io.model_file import write_json
     from vitruvian.posture.render import posture_picture
     from vitruvian.posture.taskfile import load_task
 
@@ -42,7 +43,7 @@ def main(out_dir: str | Path = "out") -> None:
     task_file = example_path(TASK)
     task = load_task(task_file)
     result = task.problem.solve(allow_failure=True)
-    written.append(vt.io.write_json(out / "cockpit_result.json", result.to_dict()))
+    written.append(write_json(out / "cockpit_result.json", result.to_dict()))
     # the wheel is drawn, not an obstacle: the left palm holds its rim
     wheel = MeshObstacle.from_file(example_path("workplaces/car_wheel.glb"), units="m")
     written.append(posture_picture(task.model, result.q, out / "cockpit.png",

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from vitruvian.cli import app
 from vitruvian.ergonomics.assess import load_input
-from vitruvian.io import posture_to_dict
+from vitruvian.io.posture_file import posture_to_dict
 from vitruvian.model import Model, State
 
 

@@ -10,6 +10,7 @@ import pytest
 from tests.conftest import random_postures
 
 from vitruvian import kinematics, measures
+from vitruvian.measures.core import acuity
 
 # Reference values of Q(r) = (0.5 sin(5 r + 1.571) + 0.5)^100 (Abdel-Malek & Arora 2013, Eq. 3.16).
 Q_TABLE = [(0.0, 1.000), (0.01, 0.9389), (0.02, 0.7779), (0.05, 0.2082), (0.10, 1.797e-3),
@@ -90,7 +91,7 @@ def test_measures_equal_plain_python_references(full_body, rng):
 
 def test_acuity_matches_the_reference_table():
     for beta_deg, expected in ((0, 1.000), (20, 0.975), (30, 0.882), (45, 0.549), (60, 0.174)):
-        assert measures.acuity(math.radians(beta_deg)) == pytest.approx(expected, abs=1.5e-3)
+        assert acuity(math.radians(beta_deg)) == pytest.approx(expected, abs=1.5e-3)
 
 
 @pytest.mark.parametrize("name", ["discomfort", "joint_displacement", "delta_potential_energy",

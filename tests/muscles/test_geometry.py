@@ -11,7 +11,6 @@ import pytest
 
 import vitruvian as vt
 from vitruvian.muscles import (
-    SIGMA_MAX,
     MuscleGeometry,
     WrapCylinder,
     WrapEllipsoid,
@@ -20,6 +19,7 @@ from vitruvian.muscles import (
     static_torques,
     upper_extremity,
 )
+from vitruvian.muscles.upper_extremity import SIGMA_MAX
 
 
 @pytest.fixture(scope="module")

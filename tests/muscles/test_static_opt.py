@@ -11,7 +11,8 @@ import pytest
 import quadprog
 
 from vitruvian.errors import NotConverged, ProblemError
-from vitruvian.muscles import StaticOptimization, Status, solve_static
+from vitruvian.muscles import StaticOptimization, solve_static
+from vitruvian.status import Status
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "muscles" / "seed_elbow_problem.json"
 

@@ -15,6 +15,8 @@ from vitruvian.errors import InputError
 from vitruvian.physiology import metabolism as ph_metabolism
 from vitruvian.physiology import oxygen as ph_oxygen
 from vitruvian.physiology import person as ph_person
+from vitruvian.physiology.oxygen import KineticParameters
+from vitruvian.physiology.simulate import simulate_power
 
 MAN = ph.Person(sex="male", age=30, body_mass=75.0, stature=1.76)
 
@@ -61,7 +63,7 @@ def test_a_step_up_rises_monotonically_with_the_phase2_time_constant():
 
 
 def test_ramp_off_mirrors_ramp_on():
-    symmetric = ph.KineticParameters(off_delay=ph_oxygen.MODERATE.delay1)
+    symmetric = KineticParameters(off_delay=ph_oxygen.MODERATE.delay1)
     t = np.arange(0, 400)
     rise = np.asarray(ph_oxygen.ramp_on(t, start=0.3, target=1.5, parameters=symmetric)) - 0.3
     fall = 1.5 - np.asarray(ph_oxygen.ramp_off(t, start=1.5, target=0.3, parameters=symmetric))
@@ -106,7 +108,7 @@ def test_a_ramp_in_power_follows_one_curve():
     # A slow ramp (1 W/s) must keep the primary-component kinetics, not restart phase 1.
     power = np.concatenate([np.zeros(60), np.linspace(0, 120, 120), np.full(300, 120.0)])
     watts_to_activity = [ph_metabolism.cycling_power(MAN, p) for p in power]
-    result = ph.simulate_power(MAN, watts_to_activity)
+    result = simulate_power(MAN, watts_to_activity)
     assert np.all(np.diff(result.vo2) >= -1e-12)
     lag = result.vo2_demand[:-1] - result.vo2[1:]
     # uptake lags the demand by about tau1 x slope = 30 s x 0.0102 L/(min s) = 0.3 L/min
@@ -119,7 +121,7 @@ def test_a_ramp_in_power_follows_one_curve():
        st.integers(10, 200))
 def test_uptake_stays_between_baseline_and_vo2max_and_moves_toward_demand(powers, seconds):
     demand_w = np.repeat([ph_metabolism.cycling_power(MAN, p) for p in powers], seconds)
-    result = ph.simulate_power(MAN, demand_w)
+    result = simulate_power(MAN, demand_w)
     base, peak = ph_person.baseline_vo2(MAN), ph_person.vo2max(MAN)
     assert np.all(result.vo2 >= base - 1e-12) and np.all(result.vo2 <= peak + 1e-12)
     target = np.clip(result.vo2_demand[:-1], base, peak)
@@ -137,6 +139,6 @@ def test_step_uptake_holds_at_steady_state():
 
 def test_kinetic_parameters_are_checked():
     with pytest.raises(InputError, match="tau1"):
-        ph.KineticParameters(tau1=-1.0)
+        KineticParameters(tau1=-1.0)
     with pytest.raises(InputError, match="threshold"):
         ph.OxygenKinetics(threshold=65.0)

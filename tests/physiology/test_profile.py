@@ -12,6 +12,7 @@ import pytest
 import vitruvian.physiology as ph
 from vitruvian.errors import InputError
 from vitruvian.physiology import metabolism as ph_metabolism
+from vitruvian.physiology.simulate import activity_power
 
 ISSUE_PROFILE = """
 person: {sex: male, age: 30, mass: 75, stature: 1.76}   # fitness optional
@@ -69,7 +70,7 @@ phases:
   - {activity: power, mechanical_power: 44, duration: 60}
   - {activity: series, file: power.csv}
 """))
-    power = ph.activity_power(profile)
+    power = activity_power(profile)
     assert power.size == 120
     # 44 W mechanical / 0.22 gross efficiency = 200 W metabolic
     np.testing.assert_allclose(power[:60], 200.0)

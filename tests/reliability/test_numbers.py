@@ -95,7 +95,7 @@ def test_motion_file_numbers(tmp_path: Path, motion: str, words: list[str]) -> N
 
 def test_non_finite_results_are_not_written_as_json(tmp_path: Path) -> None:
     from vitruvian.errors import ProblemError
-    from vitruvian.io import write_json
+    from vitruvian.io.model_file import write_json
 
     with pytest.raises(ProblemError, match="non-finite"):
         write_json(tmp_path / "x.json", {"torque": float("nan")})

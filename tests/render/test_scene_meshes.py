@@ -7,6 +7,8 @@ import zlib
 import numpy as np
 
 from vitruvian import render
+from vitruvian.render.scene import OBSTACLE_COLOR
+from vitruvian.render.shapes import box_triangles, capsule_triangles, plane_triangles
 
 
 def _signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
@@ -15,13 +17,13 @@ def _signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
 
 
 def test_box_is_closed_outward_and_of_the_right_volume() -> None:
-    v, f = render.box_triangles((0.1, -0.2, 0.3), (0.4, 0.5, 0.6))
+    v, f = box_triangles((0.1, -0.2, 0.3), (0.4, 0.5, 0.6))
     assert abs(_signed_volume(v, f) - 0.4 * 0.5 * 0.6) < 1e-12          # outward: positive
 
 
 def test_capsule_surface_lies_at_its_radius_from_the_axis() -> None:
     a, b, r = np.array([0.0, 0.1, 0.2]), np.array([0.3, -0.2, 0.9]), 0.05
-    v, f = render.capsule_triangles(a, b, r)
+    v, f = capsule_triangles(a, b, r)
     t = np.clip((v - a) @ (b - a) / np.dot(b - a, b - a), 0.0, 1.0)
     distance = np.linalg.norm(v - (a + t[:, None] * (b - a)), axis=1)
     np.testing.assert_allclose(distance, r, atol=1e-12)
@@ -33,7 +35,7 @@ def test_capsule_surface_lies_at_its_radius_from_the_axis() -> None:
 
 def test_plane_patch_is_square_and_perpendicular_to_its_normal() -> None:
     point, normal = np.array([0.5, 0.0, 0.8]), np.array([1.0, 1.0, 0.0])
-    v, _ = render.plane_triangles(point, normal, size=2.0)
+    v, _ = plane_triangles(point, normal, size=2.0)
     unit = normal / np.linalg.norm(normal)
     np.testing.assert_allclose((v - point) @ unit, 0.0, atol=1e-12)
     sides = np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1)
@@ -44,21 +46,21 @@ class _Plane:
     type = "plane"
 
     def triangles(self) -> tuple[np.ndarray, np.ndarray]:
-        return render.plane_triangles((0, 0, 0), (0, 0, 1), size=1.0)
+        return plane_triangles((0, 0, 0), (0, 0, 1), size=1.0)
 
 
 class _Box:
     type = "box"
 
     def triangles(self) -> tuple[np.ndarray, np.ndarray]:
-        return render.box_triangles((0.0, 0.0, 0.5), (0.3, 0.3, 0.3))
+        return box_triangles((0.0, 0.0, 0.5), (0.3, 0.3, 0.3))
 
 
 def test_obstacle_meshes_draw_planes_two_sided_and_boxes_opaque() -> None:
     plane, box = render.obstacle_mesh(_Plane()), render.obstacle_mesh(_Box())
     assert len(plane.faces) == 2 * len(_Plane().triangles()[1]) and plane.opacity < 1.0
     assert len(box.faces) == 12 and box.opacity == 1.0
-    assert box.color == render.OBSTACLE_COLOR
+    assert box.color == OBSTACLE_COLOR
     picture = render.render_meshes([box], view="iso", width=64, height=48, supersample=1,
                                    floor=False)
     background = np.array([247, 247, 250])

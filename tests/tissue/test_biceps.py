@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import vitruvian.tissue as vtt
-from vitruvian.tissue.case import MeshSpec
+from vitruvian.tissue.case import MeshSpec, parse_case
+from vitruvian.tissue.material import fibre_stress
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "stress"
 
@@ -54,7 +55,7 @@ def test_example_yaml_files_validate():
 
 
 def test_strap_muscle_dynamic_case_follows_the_bone_motion(tmp_path):
-    case = vtt.parse_case({
+    case = parse_case({
         "name": "strap_dyn",
         "muscle": {"shape": "strap", "length": 0.1, "width": 0.02, "thickness": 0.01},
         "mesh": {"degree": 2, "elements": [1, 1, 3]},
@@ -69,5 +70,5 @@ def test_strap_muscle_dynamic_case_follows_the_bone_motion(tmp_path):
     face = outcome.problem.muscle.solid.face_indices("w1")
     np.testing.assert_allclose(outcome.result.displacement[face, 2], 0.005, rtol=1e-12)
     # 5 % stretch and half activation: fibre stress of the order of the Blemker law's value
-    expected = float(vtt.fibre_stress(1.05, 0.5))
+    expected = float(fibre_stress(1.05, 0.5))
     assert 0.5 * expected < np.median(outcome.result.field.fibre_stress) < 1.5 * expected

@@ -12,27 +12,46 @@ import pytest
 
 import vitruvian.tissue as vtt
 from vitruvian.errors import InputError, ModelError
+from vitruvian.tissue.case import parse_case
+from vitruvian.tissue.geometry import block
 
 
 def test_case_errors_name_the_field_and_value():
     with pytest.raises(InputError, match=r"activation: .*less than or equal to 1 .*got 1.2"):
-        vtt.parse_case({"muscle": {"length": 0.3, "belly_radius": 0.02, "tendon_radius": 0.005,
-                                   "tendon_length": 0.05}, "activation": 1.2})
+        parse_case({"muscle": {"length": 0.3, "belly_radius": 0.02, "tendon_radius": 0.005,
+                               "tendon_length": 0.05}, "activation": 1.2})
     with pytest.raises(InputError, match=r"muscle.length: .*greater than 0"):
-        vtt.parse_case({"muscle": {"length": 0.0, "belly_radius": 0.02, "tendon_radius": 0.005,
-                                   "tendon_length": 0.05}})
+        parse_case({"muscle": {"length": 0.0, "belly_radius": 0.02, "tendon_radius": 0.005,
+                               "tendon_length": 0.05}})
     with pytest.raises(InputError, match=r"needs belly_radius"):
-        vtt.parse_case({"muscle": {"length": 0.3, "tendon_radius": 0.005, "tendon_length": 0.05}})
-    with pytest.raises(InputError, match=r"mesh.elemnts: Extra inputs"):
-        vtt.parse_case({"muscle": {"shape": "strap", "length": 0.1, "width": 0.01,
-                                   "thickness": 0.01},
-                        "mesh": {"elemnts": [1, 1, 1]}})
+        parse_case({"muscle": {"length": 0.3, "tendon_radius": 0.005, "tendon_length": 0.05}})
+    with pytest.raises(InputError, match=r"mesh.elemnts: unknown field; allowed: degree, "
+                                         r"volumetric, elements \(got \[1, 1, 1\]\)"):
+        parse_case({"muscle": {"shape": "strap", "length": 0.1, "width": 0.01,
+                               "thickness": 0.01},
+                    "mesh": {"elemnts": [1, 1, 1]}})
+
+
+def test_case_errors_use_the_task_file_format():
+    """One line naming the file, each field path with list indices, at most three problems."""
+    strap = {"shape": "strap", "length": 0.1, "width": 0.01, "thickness": 0.01}
+    with pytest.raises(InputError) as info:
+        parse_case({"muscle": strap, "activation": -1, "origin": {"translation": [0, 0]},
+                    "analysis": {"type": "x"}, "output": {"foo": 1}}, source="case 'a.yaml'")
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith("case 'a.yaml': activation: Input should be greater than or "
+                              "equal to 0 (got -1); origin.translation[2]: Field required; ")
+    assert "analysis.type: Input should be 'quasi_static' or 'dynamic' (got 'x')" in message
+    assert message.endswith("(+1 more)")
+    with pytest.raises(InputError, match=r"^case: muscle: a fusiform muscle needs belly_radius"):
+        parse_case({"muscle": {"length": 0.3, "tendon_radius": 0.005}})
 
 
 def test_non_positive_modulus_in_a_case_is_a_model_error():
-    case = vtt.parse_case({"muscle": {"shape": "strap", "length": 0.1, "width": 0.01,
-                                      "thickness": 0.01},
-                           "material": {"bulk_modulus": 0.0}})
+    case = parse_case({"muscle": {"shape": "strap", "length": 0.1, "width": 0.01,
+                                  "thickness": 0.01},
+                       "material": {"bulk_modulus": 0.0}})
     with pytest.raises(ModelError, match=r"bulk_modulus must be finite and > 0 \[Pa\]; got 0.0"):
         case.problem()
 
@@ -45,7 +64,7 @@ def test_load_case_reports_bad_yaml(tmp_path):
 
 
 def test_vtu_has_consistent_hexahedra(tmp_path):
-    muscle = vtt.block((1.0, 1.0, 2.0)).refine(degree=2, elements=(1, 2, 3))
+    muscle = block((1.0, 1.0, 2.0)).refine(degree=2, elements=(1, 2, 3))
     problem = vtt.StressProblem(muscle, vtt.MuscleMaterial.neo_hookean(1e3, 1e6),
                                 [vtt.FaceMotion("w0"),
                                  vtt.FaceMotion("w1", translation=(0, 0, 0.2))])
@@ -70,7 +89,8 @@ def test_tissue_imports_without_optional_packages_and_plot_says_what_is_missing(
             sys.modules[name] = None
         import vitruvian.tissue as vtt
         from vitruvian.errors import MissingDependency
-        muscle = vtt.block().refine(degree=1, elements=(1, 1, 1))
+        from vitruvian.tissue.geometry import block
+        muscle = block().refine(degree=1, elements=(1, 1, 1))
         problem = vtt.StressProblem(muscle, vtt.MuscleMaterial(), [vtt.FaceMotion("w0")])
         result = problem.solve_static(steps=1)
         try:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import vitruvian.tissue as vtt
+from vitruvian.tissue.verify import thick_cylinder_displacement, verify_thick_cylinder
 
 INNER, OUTER, DELTA = 1.0, 2.0, 1e-6
 E, NU = 1.0e3, 0.3
@@ -24,14 +24,14 @@ def _slope(h, error):
 @pytest.mark.parametrize("degree", [2, 3])
 def test_h_refinement_converges_at_rate_p_plus_one(degree):
     elements = [2, 4, 8]
-    errors = [vtt.verify_thick_cylinder(degree, n, shear_modulus=MU, bulk_modulus=KAPPA).l2_error
+    errors = [verify_thick_cylinder(degree, n, shear_modulus=MU, bulk_modulus=KAPPA).l2_error
               for n in elements]
     rate = _slope(1.0 / np.array(elements), errors)
     assert degree + 1 - 0.3 <= rate <= degree + 1 + 0.5, (degree, errors, rate)
 
 
 def test_p_refinement_converges_exponentially():
-    errors = [vtt.verify_thick_cylinder(p, 2, shear_modulus=MU, bulk_modulus=KAPPA).l2_error
+    errors = [verify_thick_cylinder(p, 2, shear_modulus=MU, bulk_modulus=KAPPA).l2_error
               for p in (2, 3, 4)]
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
     # log(error) falls linearly with p: every degree elevation gains a similar factor > 4
@@ -65,8 +65,8 @@ def _skfem_linear_triangles(n):
     def exact(w):
         xx, yy = w.x
         rr = np.sqrt(xx**2 + yy**2)
-        ur = vtt.thick_cylinder_displacement(rr, inner=INNER, outer=OUTER, wall_displacement=DELTA,
-                                             shear_modulus=MU, bulk_modulus=KAPPA)
+        ur = thick_cylinder_displacement(rr, inner=INNER, outer=OUTER, wall_displacement=DELTA,
+                                         shear_modulus=MU, bulk_modulus=KAPPA)
         return ur * xx / rr, ur * yy / rr
 
     @skfem.Functional
@@ -92,7 +92,7 @@ def test_iga_reaches_linear_fem_accuracy_with_far_fewer_dofs(record_property):
     fem_error, fem_dofs = fem[-1]
     iga = None
     for n in (1, 2, 4, 8, 16):
-        check = vtt.verify_thick_cylinder(2, n, shear_modulus=MU, bulk_modulus=KAPPA)
+        check = verify_thick_cylinder(2, n, shear_modulus=MU, bulk_modulus=KAPPA)
         if check.l2_error <= fem_error:
             iga = check
             break

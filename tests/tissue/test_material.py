@@ -7,12 +7,17 @@ import pytest
 
 import vitruvian.tissue as vtt
 from vitruvian.errors import ModelError, ProblemError
+from vitruvian.tissue.geometry import block
 from vitruvian.tissue.material import (
+    active_force_length,
     evaluate_law,
     evaluate_stress,
+    fibre_stress,
     green_strain_voigt,
+    passive_force_length,
     voigt_to_tensor,
 )
+from vitruvian.tissue.verify import uniaxial_closed_form
 
 
 @pytest.fixture
@@ -33,26 +38,26 @@ FIBRE_TABLE = [  # stretch, alpha = 0, alpha = 1
 @pytest.mark.parametrize("stretch,passive,active", FIBRE_TABLE)
 def test_fibre_stress_matches_the_blemker_table(stretch, passive, active):
     zero_below = vtt.MuscleMaterial(passive_below_optimal="zero")  # the table's convention
-    assert vtt.fibre_stress(stretch, 0.0, zero_below) / 1e3 == pytest.approx(passive, abs=0.06)
-    assert vtt.fibre_stress(stretch, 1.0, zero_below) / 1e3 == pytest.approx(active, abs=0.06)
+    assert fibre_stress(stretch, 0.0, zero_below) / 1e3 == pytest.approx(passive, abs=0.06)
+    assert fibre_stress(stretch, 1.0, zero_below) / 1e3 == pytest.approx(active, abs=0.06)
     if stretch >= 1.0:  # the default (FEBio) form differs only below the optimal stretch
-        assert vtt.fibre_stress(stretch, 1.0) / 1e3 == pytest.approx(active, abs=0.06)
+        assert fibre_stress(stretch, 1.0) / 1e3 == pytest.approx(active, abs=0.06)
 
 
 def test_default_passive_curve_is_smooth_through_the_optimal_stretch():
     material = vtt.MuscleMaterial()
     h = 1e-6
-    f = vtt.passive_force_length(np.array([1 - h, 1.0, 1 + h]), material)
+    f = passive_force_length(np.array([1 - h, 1.0, 1 + h]), material)
     assert f[1] == 0.0
     slope = material.passive_scale * material.passive_exponent
     assert (f[1] - f[0]) / h == pytest.approx(slope, rel=1e-4)
     assert (f[2] - f[1]) / h == pytest.approx(slope, rel=1e-4)
-    assert vtt.passive_force_length(0.8, material) < 0  # small compressive passive stress
+    assert passive_force_length(0.8, material) < 0  # small compressive passive stress
 
 
 def test_active_curve_peaks_at_optimal_length_and_vanishes_outside():
     rho = np.array([0.3, 0.4, 0.5, 1.0, 1.5, 1.6, 1.8])
-    np.testing.assert_allclose(vtt.active_force_length(rho), [0, 0, 0.09, 1.0, 0.09, 0, 0],
+    np.testing.assert_allclose(active_force_length(rho), [0, 0, 0.09, 1.0, 0.09, 0, 0],
                                atol=1e-12)
 
 
@@ -81,7 +86,7 @@ def test_isochoric_fibre_stretch_gives_the_fibre_stress_deviator():
     lam = 1.2
     F = np.diag([lam**-0.5, lam**-0.5, lam])
     sigma = _cauchy(F, material, activation=0.6)
-    sigma_f = float(vtt.fibre_stress(lam, 0.6, material))
+    sigma_f = float(fibre_stress(lam, 0.6, material))
     b = F @ F.T
     expected_diff = sigma_f + material.shear_modulus * (b[2, 2] - b[0, 0])
     assert sigma[2, 2] - sigma[0, 0] == pytest.approx(expected_diff, rel=1e-9)
@@ -109,14 +114,14 @@ def test_stress_and_tangent_are_exact_derivatives(tendon, activation, rng):
 
 
 def test_uniaxial_closed_form_matches_the_reference_table():
-    # Closed form of the uniaxial stretch (vtt.uniaxial_closed_form's equations): μ = 1 kPa, λ =
+    # Closed form of the uniaxial stretch (uniaxial_closed_form's equations): μ = 1 kPa, λ =
     # 1.5, σ11 [Pa] for κ = 1e4 .. 1e7 Pa.
     table = {1e4: 1435.2, 1e5: 1566.2, 1e6: 1581.6, 1e7: 1583.2}
     for kappa, sigma in table.items():
-        computed, _ = vtt.uniaxial_closed_form(1.5, 1e3, kappa)
+        computed, _ = uniaxial_closed_form(1.5, 1e3, kappa)
         assert computed == pytest.approx(sigma, abs=0.06)
     incompressible = 1e3 * (1.5**2 - 1 / 1.5)
-    assert vtt.uniaxial_closed_form(1.5, 1e3, 1e12)[0] == pytest.approx(incompressible, rel=1e-6)
+    assert uniaxial_closed_form(1.5, 1e3, 1e12)[0] == pytest.approx(incompressible, rel=1e-6)
 
 
 @pytest.mark.parametrize("field", ["shear_modulus", "bulk_modulus", "tendon_modulus", "density"])
@@ -128,8 +133,8 @@ def test_non_positive_moduli_are_rejected_by_name(field):
 @pytest.mark.parametrize("activation", [-0.1, 1.5, float("nan")])
 def test_activation_outside_unit_interval_is_rejected(activation):
     with pytest.raises(ProblemError, match=r"activation must be in \[0, 1\]"):
-        vtt.fibre_stress(1.0, activation)
-    muscle = vtt.block().refine(degree=1, elements=(1, 1, 1))
+        fibre_stress(1.0, activation)
+    muscle = block().refine(degree=1, elements=(1, 1, 1))
     with pytest.raises(ProblemError, match=r"activation must be in \[0, 1\]"):
         vtt.StressProblem(muscle, vtt.MuscleMaterial(), [vtt.FaceMotion("w0")],
                           activation=activation)

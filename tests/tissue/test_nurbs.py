@@ -9,6 +9,15 @@ from scipy.interpolate import BSpline
 import vitruvian.tissue as vtt
 from vitruvian.errors import ModelError
 from vitruvian.tissue import basis
+from vitruvian.tissue.assembly import Discretisation
+from vitruvian.tissue.geometry import (
+    block,
+    disk_surface,
+    fibre_directions,
+    muscle_from_hill,
+    quarter_annulus,
+)
+from vitruvian.tissue.nurbs import NurbsSolid
 
 
 @pytest.fixture
@@ -37,7 +46,7 @@ def test_cox_de_boor_matches_scipy_bspline(degree, rng):
 
 
 def test_disk_edges_are_exact_circles():
-    disk = vtt.disk_surface(0.02)
+    disk = disk_surface(0.02)
     t = np.linspace(0, 1, 101)
     for u, v in ((t, 0 * t), (t, 1 + 0 * t), (0 * t, t), (1 + 0 * t, t)):
         radius = np.hypot(*disk.evaluate(u, v)[:, :2].T)
@@ -46,12 +55,12 @@ def test_disk_edges_are_exact_circles():
 
 def test_quarter_annulus_arcs_are_exact_and_volume_is_right():
     a, b, h = 1.0, 2.0, 0.3
-    solid = vtt.quarter_annulus(a, b, h).solid.refine(elevate=(0, 1, 0), subdivide=(3, 2, 1))
+    solid = quarter_annulus(a, b, h).solid.refine(elevate=(0, 1, 0), subdivide=(3, 2, 1))
     t = np.linspace(0, 1, 57)
     for v, radius in ((0.0, a), (1.0, b)):
         X = solid.evaluate(t, v, 0.5)
         np.testing.assert_allclose(np.hypot(X[:, 0], X[:, 1]), radius, rtol=1e-14)
-    disc = vtt.Discretisation(vtt.Muscle("a", solid), vtt.MuscleMaterial(), n_gauss=6)
+    disc = Discretisation(vtt.Muscle("a", solid), vtt.MuscleMaterial(), n_gauss=6)
     assert disc.volume == pytest.approx(np.pi * (b**2 - a**2) / 4 * h, rel=1e-8)
 
 
@@ -104,17 +113,17 @@ def test_fusiform_muscle_has_the_requested_size():
     np.testing.assert_allclose(np.hypot(end[:, 0], end[:, 1]), 0.005, rtol=1e-12)
     assert solid.evaluate(0.5, 0.5, 1.0)[2] == pytest.approx(0.3)
     # fibres (w isocurves) run along the axis on the axis
-    a0 = vtt.fibre_directions(solid, [0.5], [0.5], [0.3])
+    a0 = fibre_directions(solid, [0.5], [0.5], [0.3])
     np.testing.assert_allclose(a0, [[0.0, 0.0, 1.0]], atol=1e-12)
     assert muscle.is_tendon([0.05, 0.5, 0.95]).tolist() == [True, False, True]
 
 
 def test_strap_volume_and_muscle_from_hill_size():
     strap = vtt.strap_muscle(length=0.2, width=0.04, thickness=0.01, tendon_length=0.02)
-    disc = vtt.Discretisation(strap.refine(degree=2, elements=(2, 2, 6)), vtt.MuscleMaterial())
+    disc = Discretisation(strap.refine(degree=2, elements=(2, 2, 6)), vtt.MuscleMaterial())
     assert disc.volume == pytest.approx(0.2 * 0.04 * 0.01, rel=1e-12)
-    muscle = vtt.muscle_from_hill(max_isometric_force=300.0, optimal_fibre_length=0.12,
-                                  tendon_slack_length=0.20)
+    muscle = muscle_from_hill(max_isometric_force=300.0, optimal_fibre_length=0.12,
+                              tendon_slack_length=0.20)
     belly = muscle.solid.evaluate(np.linspace(0, 1, 9), 0.0, 0.5)
     area = np.pi * np.hypot(belly[:, 0], belly[:, 1]).mean() ** 2
     assert area == pytest.approx(300.0 / 3e5, rel=1e-9)
@@ -129,8 +138,8 @@ def test_bad_geometry_is_reported_clearly():
     with pytest.raises(ModelError, match="knots must be non-decreasing"):
         basis.check_knots([0, 0, 1, 0.5, 1, 1], 1)
     with pytest.raises(ModelError, match="weights must be positive"):
-        solid = vtt.block().solid
-        vtt.NurbsSolid(solid.knots, solid.degrees, solid.control_points, -solid.weights)
+        solid = block().solid
+        NurbsSolid(solid.knots, solid.degrees, solid.control_points, -solid.weights)
 
 
 def test_every_muscle_of_the_upper_extremity_model_can_be_meshed():
@@ -147,7 +156,7 @@ def test_every_muscle_of_the_upper_extremity_model_can_be_meshed():
         assert area == pytest.approx(expected, rel=1e-9), line.name
         total = line.optimal_fiber_length + line.tendon_slack_length if known_lengths else 0.25
         assert muscle.length == pytest.approx(total)
-        vtt.Discretisation(muscle.refine(degree=2, elements=(1, 1, 5)), vtt.MuscleMaterial())
+        Discretisation(muscle.refine(degree=2, elements=(1, 1, 5)), vtt.MuscleMaterial())
     assert len(model.muscles) >= 30
     with pytest.raises(ModelError, match=r"muscle 'trapezius_upper': a solid needs"):
         vtt.solid_for_muscle(model.muscles[0])

@@ -8,6 +8,10 @@ import scipy.linalg
 
 import vitruvian.tissue as vtt
 from vitruvian.errors import ModelError, NotConverged, ProblemError
+from vitruvian.tissue.assembly import Discretisation
+from vitruvian.tissue.geometry import block
+from vitruvian.tissue.nurbs import NurbsSolid
+from vitruvian.tissue.verify import verify_uniaxial
 
 
 @pytest.fixture
@@ -18,7 +22,7 @@ def rng():
 @pytest.mark.parametrize("stretch", [0.8, 1.2, 1.5, 2.0])
 def test_uniaxial_stretch_matches_the_closed_form(stretch):
     mu, kappa = 1.0e3, 1.0e6
-    check = vtt.verify_uniaxial(stretch, shear_modulus=mu, bulk_modulus=kappa)
+    check = verify_uniaxial(stretch, shear_modulus=mu, bulk_modulus=kappa)
     # Independent of our closed-form helper: the incompressible formula μ(λ² − 1/λ) is within
     # 0.5 % at κ/μ = 1000, and the nearly incompressible closed form within 0.1 %.
     assert check.relative_error < 1e-3
@@ -27,13 +31,13 @@ def test_uniaxial_stretch_matches_the_closed_form(stretch):
 
 
 def _distorted_block(rng, weight_variation):
-    solid = vtt.block((1.0, 0.8, 1.2)).solid.refine(elevate=1, subdivide=2)
+    solid = block((1.0, 0.8, 1.2)).solid.refine(elevate=1, subdivide=2)
     P = np.array(solid.control_points)
     W = np.array(solid.weights)
     interior = (slice(1, -1),) * 3
     P[interior] += 0.05 * rng.standard_normal(P[interior].shape)
     W[interior] *= 1 + weight_variation * rng.random(W[interior].shape)
-    return vtt.Muscle("patch", vtt.NurbsSolid(solid.knots, solid.degrees, P, W))
+    return vtt.Muscle("patch", NurbsSolid(solid.knots, solid.degrees, P, W))
 
 
 @pytest.mark.parametrize(
@@ -69,8 +73,8 @@ def test_patch_test_reproduces_an_affine_field(scale, weight_variation, n_gauss,
 def test_assembled_tangent_matches_finite_differences_of_the_residual(volumetric, rng):
     muscle = vtt.fusiform_muscle(length=0.1, belly_radius=0.01, tendon_radius=0.004,
                                  tendon_length=0.02).refine(degree=2, elements=(2, 2, 5))
-    disc = vtt.Discretisation(muscle, vtt.MuscleMaterial(bulk_modulus=1e6, tendon_modulus=1e7),
-                              volumetric=volumetric)
+    disc = Discretisation(muscle, vtt.MuscleMaterial(bulk_modulus=1e6, tendon_modulus=1e7),
+                          volumetric=volumetric)
     u = 2e-4 * rng.standard_normal(disc.n_dofs)
     _, f, K, _ = disc.assemble(u, 0.8)
     du = 1e-9 * rng.standard_normal(disc.n_dofs)
@@ -84,7 +88,7 @@ def test_assembled_tangent_matches_finite_differences_of_the_residual(volumetric
 @pytest.mark.slow
 def test_newmark_conserves_energy_of_an_undamped_vibration():
     """Average-acceleration Newmark: energy constant within 1 % over 100 periods."""
-    muscle = vtt.block((0.2, 0.2, 1.0)).refine(degree=2, elements=(1, 1, 2))
+    muscle = block((0.2, 0.2, 1.0)).refine(degree=2, elements=(1, 1, 2))
     material = vtt.MuscleMaterial.neo_hookean(1e4, 1e5, density=1000.0)
     problem = vtt.StressProblem(muscle, material, [vtt.FaceMotion("w0")])
     disc, free = problem.discretisation, problem.free
@@ -106,7 +110,7 @@ def test_newmark_conserves_energy_of_an_undamped_vibration():
 
 
 def test_diverging_newton_reports_step_and_residual():
-    muscle = vtt.block().refine(degree=2, elements=(1, 1, 1))
+    muscle = block().refine(degree=2, elements=(1, 1, 1))
     problem = vtt.StressProblem(muscle, vtt.MuscleMaterial.neo_hookean(1e3, 1e6),
                                 [vtt.FaceMotion("w0"),
                                  vtt.FaceMotion("w1", translation=(0.0, 0.0, 2.0))])
@@ -117,16 +121,16 @@ def test_diverging_newton_reports_step_and_residual():
 
 
 def test_inverted_solid_is_rejected():
-    solid = vtt.block().solid
+    solid = block().solid
     P = np.array(solid.control_points)
     P[..., 0] *= -1.0  # mirror: left-handed parametrisation
-    muscle = vtt.Muscle("mirrored", vtt.NurbsSolid(solid.knots, solid.degrees, P, solid.weights))
+    muscle = vtt.Muscle("mirrored", NurbsSolid(solid.knots, solid.degrees, P, solid.weights))
     with pytest.raises(ModelError, match=r"inverted or degenerate .*det\(dX/d\(u,v,w\)\)"):
         vtt.StressProblem(muscle, vtt.MuscleMaterial(), [vtt.FaceMotion("w0")])
 
 
 def test_boundary_condition_mistakes_are_reported():
-    muscle = vtt.block().refine(degree=1, elements=(1, 1, 1))
+    muscle = block().refine(degree=1, elements=(1, 1, 1))
     with pytest.raises(ProblemError, match="supports is empty"):
         vtt.StressProblem(muscle, vtt.MuscleMaterial(), [])
     with pytest.raises(ProblemError, match="not a face"):

@@ -14,14 +14,14 @@ from vitruvian.errors import InputError
 from vitruvian.io.markers import read_markers
 from vitruvian.kinematics import Kinematics
 from vitruvian.validation import (
-    ArmIK,
     Subject,
     capture_joint_angles,
     capture_reaches,
-    included_angle,
     run_reaching_study,
     scale_subject,
 )
+from vitruvian.validation.joint_angles import ArmIK
+from vitruvian.validation.reaching import included_angle
 from vitruvian.validation.report import errors_csv, joint_angle_table, summary_markdown
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "validation"

@@ -17,12 +17,14 @@ from vitruvian.validation import (
     SEATED_JOINTS,
     Subject,
     capture_reaches,
+    posture_model,
+    run_reaching_study,
+)
+from vitruvian.validation.reaching import (
     included_angle,
     lab_to_body,
-    posture_model,
     predict_reach,
     reach_problem,
-    run_reaching_study,
     seated_state,
     swivel_angle,
     task_of,

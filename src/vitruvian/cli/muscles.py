@@ -58,8 +58,8 @@ def forces_command(
     import contextlib
 
     from vitruvian.cli.options import check_number
-    from vitruvian.io import posture_from_dict
     from vitruvian.io.atomic import atomic_path, check_outputs, write_text_atomic
+    from vitruvian.io.posture_file import posture_from_dict
     from vitruvian.muscles import (
         MuscleGeometry,
         muscle_activations,

@@ -55,8 +55,8 @@ def posture_command(
 
     from vitruvian.cli.options import body_summary, override_human
     from vitruvian.errors import InputError
-    from vitruvian.io import write_json
     from vitruvian.io.atomic import atomic_path, check_outputs
+    from vitruvian.io.model_file import write_json
     from vitruvian.posture import SolverOptions
     from vitruvian.posture.taskfile import parse_task, read_task_data, resolve_path
 

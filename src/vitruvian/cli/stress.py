@@ -149,7 +149,7 @@ def uniaxial_command(
       vitruvian stress verify uniaxial --stretch 1.5 --json
     """
     from vitruvian.cli.options import check_number
-    from vitruvian.tissue import verify_uniaxial
+    from vitruvian.tissue.verify import verify_uniaxial
 
     check_number("--stretch", stretch, 0.2, 5.0)
     check_number("--shear-modulus", shear_modulus, 1e-3, 1e12, "Pa")

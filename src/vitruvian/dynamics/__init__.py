@@ -8,37 +8,33 @@ work, ground reaction and the zero-moment point.
 >>> result = dynamics.rnea(model, q, zero, zero)
 >>> round(float(result.root_force[2]) / 9.81, 3) == round(model.total_mass, 3)
 True
+
+The foot geometry behind :func:`support_polygon`, the load-file reader and the DOF selection
+stay in :mod:`~vitruvian.dynamics.balance`, :mod:`~vitruvian.dynamics.loads` and
+:mod:`~vitruvian.dynamics.rnea`.
 """
 
 from vitruvian.dynamics.balance import (
-    FOOT_BREADTH_FRACTION,
-    foot_corners,
     ground_reaction,
     joint_power,
     mechanical_work,
-    polygon_halfplanes,
     support_polygon,
     zero_moment_point,
 )
-from vitruvian.dynamics.loads import Force, Load, Moment, PointMass, load_from_dict
-from vitruvian.dynamics.rnea import GRAVITY, RneaResult, joint_torques, relevant_dofs, rnea
+from vitruvian.dynamics.loads import Force, Load, Moment, PointMass
+from vitruvian.dynamics.rnea import GRAVITY, RneaResult, joint_torques, rnea
 
 __all__ = [
-    "FOOT_BREADTH_FRACTION",
     "GRAVITY",
     "Force",
     "Load",
     "Moment",
     "PointMass",
     "RneaResult",
-    "foot_corners",
     "ground_reaction",
     "joint_power",
     "joint_torques",
-    "load_from_dict",
     "mechanical_work",
-    "polygon_halfplanes",
-    "relevant_dofs",
     "rnea",
     "support_polygon",
     "zero_moment_point",

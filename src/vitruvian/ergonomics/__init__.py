@@ -9,78 +9,44 @@ McAtamney 2000; OWAS, Karhu et al. 1977), the revised NIOSH lifting equation (Wa
 >>> model = vt.Model.from_anthropometry(sex="female", percentile=50)
 >>> vt.ergonomics.rula(model, model.neutral).score in range(1, 8)
 True
+
+The package exports each method's entry point and result; the rest stays in its module:
+joint angles (:mod:`~vitruvian.ergonomics.angles`), score series and lookup tables
+(:mod:`~vitruvian.ergonomics.rula`, ``reba``, ``owas``), lifting geometry and the
+composite index (:mod:`~vitruvian.ergonomics.niosh`), strength norms
+(:mod:`~vitruvian.ergonomics.strength`), fatigue parameters and endurance times
+(:mod:`~vitruvian.ergonomics.fatigue`), input reading (:mod:`~vitruvian.ergonomics.assess`).
 """
 
-from vitruvian.ergonomics.angles import PostureAngles, posture_angles
-from vitruvian.ergonomics.assess import METHODS, Assessment, MethodSeries, assess, load_input
-from vitruvian.ergonomics.fatigue import (
-    FatigueHistory,
-    FatigueParameters,
-    endurance_time,
-    fatigue_from_motion,
-    fatigue_from_torques,
-    held_posture_fatigue,
-)
+from vitruvian.ergonomics.assess import Assessment, assess
+from vitruvian.ergonomics.fatigue import FatigueHistory, fatigue_from_motion
 from vitruvian.ergonomics.l5s1 import L5S1Result, l5s1_load
-from vitruvian.ergonomics.niosh import (
-    CompositeResult,
-    LiftingTask,
-    NioshResult,
-    composite_lifting_index,
-    lifting_geometry,
-    niosh_lifting,
-)
+from vitruvian.ergonomics.niosh import LiftingTask, NioshResult, niosh_lifting
 from vitruvian.ergonomics.objective import RulaSurrogate
-from vitruvian.ergonomics.owas import OwasResult, owas, owas_from_code, owas_series
-from vitruvian.ergonomics.reba import RebaResult, reba, reba_series
-from vitruvian.ergonomics.report import report_html, write_report
-from vitruvian.ergonomics.rula import RulaResult, rula, rula_series
-from vitruvian.ergonomics.strength import (
-    ArmStrength,
-    StrengthNorm,
-    StrengthResult,
-    arm_force_field,
-    percent_capable,
-)
+from vitruvian.ergonomics.owas import OwasResult, owas
+from vitruvian.ergonomics.reba import RebaResult, reba
+from vitruvian.ergonomics.report import write_report
+from vitruvian.ergonomics.rula import RulaResult, rula
+from vitruvian.ergonomics.strength import StrengthResult, percent_capable
 
 __all__ = [
-    "METHODS",
-    "ArmStrength",
     "Assessment",
-    "CompositeResult",
     "FatigueHistory",
-    "FatigueParameters",
     "L5S1Result",
     "LiftingTask",
-    "MethodSeries",
     "NioshResult",
     "OwasResult",
-    "PostureAngles",
     "RebaResult",
     "RulaResult",
     "RulaSurrogate",
-    "StrengthNorm",
     "StrengthResult",
-    "arm_force_field",
     "assess",
-    "composite_lifting_index",
-    "endurance_time",
     "fatigue_from_motion",
-    "fatigue_from_torques",
-    "held_posture_fatigue",
     "l5s1_load",
-    "lifting_geometry",
-    "load_input",
     "niosh_lifting",
     "owas",
-    "owas_from_code",
-    "owas_series",
     "percent_capable",
-    "posture_angles",
     "reba",
-    "reba_series",
-    "report_html",
     "rula",
-    "rula_series",
     "write_report",
 ]

@@ -902,7 +902,7 @@ def load_input(path: str | Path, *, model: Model | None = None,
         if kind == "posture result" and data["status"] not in ("converged", "acceptable"):
             raise InputError(f"posture result {str(path)!r} has status {data['status']!r}; an "
                              f"unconverged posture is not scored (re-predict it first).")
-        from vitruvian.io import posture_from_dict
+        from vitruvian.io.posture_file import posture_from_dict
 
         recorded = data.get("human") if model is None and build_model is None else None
         notes: tuple[str, ...] = ()

@@ -112,7 +112,8 @@ def gltf_document(model: Model, skin, q: Any = None, *, motion: tuple[np.ndarray
         texture_size: Side of the embedded texture [px].
     """
     from vitruvian.kinematics import segment_poses
-    from vitruvian.render import SKIN, png_bytes, texture_image, vertex_normals
+    from vitruvian.render.material import SKIN, texture_image
+    from vitruvian.render.raster import png_bytes, vertex_normals
 
     if skin.segment_names != model.segment_names:
         raise InputError("the skin was built for another model (its segments differ).")

@@ -12,59 +12,39 @@ registry of them by name and :data:`REPORTED_MEASURES` the ones every result rep
 >>> model = vt.Model.from_anthropometry()
 >>> round(float(vt.measures.joint_displacement(model, model.neutral)), 12)
 0.0
+
+The human-like model's constants and the discomfort and vision constants stay in
+:mod:`~vitruvian.measures.human_like` and :mod:`~vitruvian.measures.core`.
 """
 
 from vitruvian.measures.core import (
-    DISCOMFORT_G,
     MEASURES,
     REPORTED_MEASURES,
-    VISION_ACUITY_FACTOR,
     Measure,
-    acuity,
     delta_potential_energy,
     discomfort,
-    discomfort_region_weight,
     effort,
     joint_displacement,
     joint_limit_penalty,
     line_of_sight_angle,
-    measure_class,
     register_measure,
     reported_measures,
     vision,
 )
-from vitruvian.measures.human_like import (
-    HUMAN_LIKE_ELEVATION_RHYTHM,
-    HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT,
-    HUMAN_LIKE_GIRDLE_WEIGHT,
-    HUMAN_LIKE_INITIAL_SHARE,
-    HUMAN_LIKE_LIMIT_WEIGHT,
-    human_like,
-    humerothoracic_elevation,
-)
+from vitruvian.measures.human_like import human_like, humerothoracic_elevation
 
 __all__ = [
-    "DISCOMFORT_G",
-    "HUMAN_LIKE_ELEVATION_RHYTHM",
-    "HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT",
-    "HUMAN_LIKE_GIRDLE_WEIGHT",
-    "HUMAN_LIKE_INITIAL_SHARE",
-    "HUMAN_LIKE_LIMIT_WEIGHT",
     "MEASURES",
     "REPORTED_MEASURES",
-    "VISION_ACUITY_FACTOR",
     "Measure",
-    "acuity",
     "delta_potential_energy",
     "discomfort",
-    "discomfort_region_weight",
     "effort",
     "human_like",
     "humerothoracic_elevation",
     "joint_displacement",
     "joint_limit_penalty",
     "line_of_sight_angle",
-    "measure_class",
     "register_measure",
     "reported_measures",
     "vision",

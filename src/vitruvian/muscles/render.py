@@ -95,7 +95,7 @@ def render_muscles(geometry: Any, q: Any, activations: Any, path: str | Path, *,
         path: Output PNG. view: ``front``, ``side``, ``top`` or ``iso``.
         skin_opacity: > 0 also draws the skin, translucent (it hides lines behind it).
     """
-    from vitruvian.render import render_meshes, skin_scene_mesh
+    from vitruvian.render.raster import render_meshes, skin_scene_mesh
 
     model = geometry.model.skeleton.model
     q = np.asarray(q, dtype=float)

@@ -25,56 +25,32 @@ from vitruvian.physiology.activities import (
     ConstantPower,
     Cycling,
     Lifting,
-    Phase,
     PowerSeries,
     Rest,
     TaskProfile,
     Walking,
 )
-from vitruvian.physiology.heart import (
-    HeartModel,
-)
-from vitruvian.physiology.oxygen import (
-    KineticParameters,
-    OxygenKinetics,
-)
-from vitruvian.physiology.person import (
-    Person,
-)
+from vitruvian.physiology.heart import HeartModel
+from vitruvian.physiology.oxygen import OxygenKinetics
+from vitruvian.physiology.person import Person
 from vitruvian.physiology.plot import plot_heart_rate
 from vitruvian.physiology.profile import load_profile
-from vitruvian.physiology.simulate import (
-    CSV_COLUMNS,
-    PhaseSpan,
-    PhaseSummary,
-    PhysiologyResult,
-    Summary,
-    activity_power,
-    simulate,
-    simulate_power,
-)
+from vitruvian.physiology.simulate import PhysiologyResult, Summary, simulate
 
 __all__ = [
-    "CSV_COLUMNS",
     "ConstantPower",
     "Cycling",
     "HeartModel",
-    "KineticParameters",
     "Lifting",
     "OxygenKinetics",
     "Person",
-    "Phase",
-    "PhaseSpan",
-    "PhaseSummary",
     "PhysiologyResult",
     "PowerSeries",
     "Rest",
     "Summary",
     "TaskProfile",
     "Walking",
-    "activity_power",
     "load_profile",
     "plot_heart_rate",
     "simulate",
-    "simulate_power",
 ]

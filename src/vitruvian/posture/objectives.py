@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 from vitruvian import measures
 from vitruvian.errors import ProblemError
 from vitruvian.measures.core import (
+    DISCOMFORT_G,
     MEASURES,
     DeltaPotentialEnergy,
     Discomfort,
@@ -23,6 +24,13 @@ from vitruvian.measures.core import (
     Vision,
     measure_class,
     register_measure,
+)
+from vitruvian.measures.human_like import (
+    HUMAN_LIKE_ELEVATION_RHYTHM,
+    HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT,
+    HUMAN_LIKE_GIRDLE_WEIGHT,
+    HUMAN_LIKE_INITIAL_SHARE,
+    HUMAN_LIKE_LIMIT_WEIGHT,
 )
 from vitruvian.model import Model
 
@@ -44,13 +52,13 @@ class HumanLike(Measure):
             ``limit_weight``).
     """
 
-    girdle_weight: float = measures.HUMAN_LIKE_GIRDLE_WEIGHT
-    initial_share: float = measures.HUMAN_LIKE_INITIAL_SHARE
-    elevation_rhythm: float = measures.HUMAN_LIKE_ELEVATION_RHYTHM
-    limit_weight: float = measures.HUMAN_LIKE_LIMIT_WEIGHT
-    girdle_limit_weight: float | None = measures.HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT
+    girdle_weight: float = HUMAN_LIKE_GIRDLE_WEIGHT
+    initial_share: float = HUMAN_LIKE_INITIAL_SHARE
+    elevation_rhythm: float = HUMAN_LIKE_ELEVATION_RHYTHM
+    limit_weight: float = HUMAN_LIKE_LIMIT_WEIGHT
+    girdle_limit_weight: float | None = HUMAN_LIKE_GIRDLE_LIMIT_WEIGHT
     name: ClassVar[str] = "human_like"
-    solver_scale: ClassVar[float] = measures.DISCOMFORT_G
+    solver_scale: ClassVar[float] = DISCOMFORT_G
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -14,7 +14,7 @@ import numpy as np
 from vitruvian.errors import MissingDependency
 from vitruvian.kinematics import Kinematics
 from vitruvian.model import Model
-from vitruvian.render import obstacle_triangles
+from vitruvian.render.shapes import obstacle_triangles
 
 _VIEWS = {"iso": (20, -60), "front": (0, 0), "side": (0, -90), "top": (90, -90)}
 

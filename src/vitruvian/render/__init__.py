@@ -13,9 +13,12 @@ scenes, muscle tubes (:mod:`vitruvian.muscles`) and the textures of the glTF exp
   box, capsule, plane) and :func:`obstacle_triangles` for any obstacle with ``triangles()``;
 * :mod:`~vitruvian.render.scene`: obstacles and targets as :class:`SceneMesh` (one look for
   every scene picture).
+
+The package exports what draws a picture; the primitive triangle meshes and scene colours stay in
+:mod:`~vitruvian.render.shapes` and :mod:`~vitruvian.render.scene`.
 """
 
-from vitruvian.render.material import CLAY, SKIN, Material, skin_texture, texture_image
+from vitruvian.render.material import CLAY, SKIN, Material
 from vitruvian.render.raster import (
     STYLES,
     VIEWS,
@@ -23,52 +26,23 @@ from vitruvian.render.raster import (
     SceneMesh,
     png_bytes,
     render_meshes,
-    skin_scene_mesh,
     vertex_normals,
     write_png,
 )
-from vitruvian.render.scene import (
-    OBSTACLE_COLOR,
-    TARGET_COLOR,
-    obstacle_mesh,
-    target_mesh,
-    triangles_mesh,
-)
-from vitruvian.render.shapes import (
-    Triangles,
-    box_triangles,
-    capsule_triangles,
-    icosphere,
-    obstacle_triangles,
-    plane_triangles,
-    sphere_triangles,
-)
+from vitruvian.render.scene import obstacle_mesh, target_mesh
 
 __all__ = [
     "CLAY",
-    "OBSTACLE_COLOR",
     "SKIN",
     "STYLES",
-    "TARGET_COLOR",
     "VIEWS",
     "Material",
     "Picture",
     "SceneMesh",
-    "Triangles",
-    "box_triangles",
-    "capsule_triangles",
-    "icosphere",
     "obstacle_mesh",
-    "obstacle_triangles",
-    "plane_triangles",
     "png_bytes",
     "render_meshes",
-    "skin_scene_mesh",
-    "skin_texture",
-    "sphere_triangles",
     "target_mesh",
-    "texture_image",
-    "triangles_mesh",
     "vertex_normals",
     "write_png",
 ]

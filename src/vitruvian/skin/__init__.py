@@ -19,16 +19,8 @@ Optional dependencies (the ``skin`` extra): scikit-image (marching cubes) and
 fast-simplification (decimation); the renderer and the file writers need only numpy.
 """
 
-from vitruvian.render import (
-    CLAY,
-    SKIN,
-    Material,
-    Picture,
-    render_meshes,
-    skin_texture,
-    texture_image,
-    write_png,
-)
+from vitruvian.render.material import CLAY, SKIN, Material, skin_texture, texture_image
+from vitruvian.render.raster import Picture, render_meshes, write_png
 from vitruvian.skin.picture import render_posture, render_skin
 from vitruvian.skin.shape import BIND_JOINTS, bind_posture
 from vitruvian.skin.skin import Skin, build_skin, default_cache_dir

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from vitruvian.model import Model
-from vitruvian.render import Picture, SceneMesh, render_meshes, skin_scene_mesh
+from vitruvian.render.raster import Picture, SceneMesh, render_meshes, skin_scene_mesh
 from vitruvian.skin.skin import Skin, build_skin
 
 

@@ -18,22 +18,17 @@ from vitruvian.study.family import (
     percentile_manikins,
     sample_population,
 )
-from vitruvian.study.runner import (
-    Settings,
-    Study,
-    StudyRun,
-    StudyTask,
-    comfort_reasons,
-    load_study,
-    result_path,
-    run_job,
-    run_study,
-    shares_table,
-    summarise,
-)
-from vitruvian.study.schema import StudySpec, parse_study, read_study
+from vitruvian.study.runner import Study, StudyRun, load_study, run_study, shares_table
 
-__all__ = ["Family", "Manikin", "Settings", "Study", "StudyRun", "StudySpec", "StudyTask",
-           "boundary_manikins", "comfort_reasons", "load_study", "parse_study",
-           "percentile_manikins", "read_study", "result_path", "run_job", "run_study",
-           "sample_population", "shares_table", "summarise"]
+__all__ = [
+    "Family",
+    "Manikin",
+    "Study",
+    "StudyRun",
+    "boundary_manikins",
+    "load_study",
+    "percentile_manikins",
+    "run_study",
+    "sample_population",
+    "shares_table",
+]

@@ -20,87 +20,38 @@ Example::
     print(result.max_von_mises)                       # [Pa]
     vtt.write_vtu("out/biceps.vtu", problem, result)
     vtt.plot_section("out/biceps.png", problem, result)   # needs matplotlib
+
+The package exports what that takes; the building blocks stay in their modules: NURBS solids and
+``loft`` (:mod:`~vitruvian.tissue.nurbs`), more shapes (:mod:`~vitruvian.tissue.geometry`),
+the material law (:mod:`~vitruvian.tissue.material`), stress fields
+(:mod:`~vitruvian.tissue.stress`), case-file schema (:mod:`~vitruvian.tissue.case`) and the
+closed-form checks (:mod:`~vitruvian.tissue.verify`).
 """
 
 from __future__ import annotations
 
-from vitruvian.tissue.assembly import Discretisation, PointSet, point_set
 from vitruvian.tissue.boundary import FaceMotion
-from vitruvian.tissue.case import CaseOutcome, StressCase, load_case, parse_case, run_case
-from vitruvian.tissue.geometry import (
-    Muscle,
-    block,
-    disk_surface,
-    fibre_directions,
-    fusiform_muscle,
-    muscle_from_hill,
-    quarter_annulus,
-    rectangle_surface,
-    solid_for_muscle,
-    strap_muscle,
-)
-from vitruvian.tissue.material import (
-    MuscleMaterial,
-    active_force_length,
-    fibre_stress,
-    passive_force_length,
-)
-from vitruvian.tissue.nurbs import NurbsSolid, NurbsSurface, loft
-from vitruvian.tissue.output import plot_section, sample, summary, write_vtu
+from vitruvian.tissue.case import CaseOutcome, load_case, run_case
+from vitruvian.tissue.geometry import Muscle, fusiform_muscle, solid_for_muscle, strap_muscle
+from vitruvian.tissue.material import MuscleMaterial
+from vitruvian.tissue.output import plot_section, write_vtu
 from vitruvian.tissue.results import DynamicResult, StressResult
 from vitruvian.tissue.solve import NewtonOptions, StressProblem
-from vitruvian.tissue.stress import StressField, stress_field, von_mises
-from vitruvian.tissue.verify import (
-    CylinderCheck,
-    UniaxialCheck,
-    thick_cylinder_displacement,
-    uniaxial_closed_form,
-    verify_thick_cylinder,
-    verify_uniaxial,
-)
 
 __all__ = [
     "CaseOutcome",
-    "CylinderCheck",
-    "Discretisation",
     "DynamicResult",
     "FaceMotion",
     "Muscle",
     "MuscleMaterial",
     "NewtonOptions",
-    "NurbsSolid",
-    "NurbsSurface",
-    "PointSet",
-    "StressCase",
-    "StressField",
     "StressProblem",
     "StressResult",
-    "UniaxialCheck",
-    "active_force_length",
-    "block",
-    "disk_surface",
-    "fibre_directions",
-    "fibre_stress",
     "fusiform_muscle",
     "load_case",
-    "loft",
-    "muscle_from_hill",
-    "parse_case",
-    "passive_force_length",
     "plot_section",
-    "point_set",
-    "quarter_annulus",
-    "rectangle_surface",
     "run_case",
-    "sample",
     "solid_for_muscle",
     "strap_muscle",
-    "stress_field",
-    "summary",
-    "thick_cylinder_displacement",
-    "uniaxial_closed_form",
-    "verify_thick_cylinder",
-    "verify_uniaxial",
-    "von_mises",
     "write_vtu",
 ]

@@ -170,16 +170,6 @@ class StressCase(_Strict):
                              volumetric=self.mesh.volumetric)
 
 
-def _format_errors(err: ValidationError, source: str) -> str:
-    lines = []
-    for item in err.errors():
-        where = ".".join(str(p) for p in item["loc"]) or "(top level)"
-        value = item.get("input")
-        shown = "" if isinstance(value, dict) else f" (got {value!r})"
-        lines.append(f"{where}: {item['msg']}{shown}")
-    return f"{source}: " + "; ".join(lines)
-
-
 def parse_case(data: object, *, source: str = "case") -> StressCase:
     """Validate a case from a mapping (e.g. loaded YAML).
 
@@ -189,10 +179,12 @@ def parse_case(data: object, *, source: str = "case") -> StressCase:
     if not isinstance(data, dict):
         raise InputError(f"{source}: a stress case must be a mapping of fields; got "
                          f"{type(data).__name__}.")
+    from vitruvian.io.taskfile import format_errors
+
     try:
         return StressCase.model_validate(data)
     except ValidationError as err:
-        raise InputError(_format_errors(err, source)) from err
+        raise InputError(format_errors(err, source, spec_class=StressCase, data=data)) from err
 
 
 def load_case(path: str | Path) -> StressCase:
