@@ -254,11 +254,9 @@ def test_module_level_imports_have_no_package_cycle() -> None:
 
 #: Deferred imports that still close a cycle, each with its reason. The test fails on any other
 #: cycle, and on an entry here that no longer exists (then delete it).
-KNOWN_DEFERRED = {
-    # A posture task file's ``seat:`` block is built by environment.seating (seat_manikin
-    # settles the manikin with a posture solve). Removing it means reading task files in a
-    # layer above both posture and environment.
-    ("posture", "environment"): "vitruvian/posture/taskfile.py",
+KNOWN_DEFERRED: dict[tuple[str, str], str] = {
+    # (none: a posture task file's ``seat:`` block is built by posture.seat, below
+    # environment.seating, which solves and reports on seated postures)
 }
 
 

@@ -51,6 +51,7 @@ from vitruvian.posture.spheres import (
 from vitruvian.tasks.assembly import (
     Assembly,
     ParameterSet,
+    check_objectives,
     check_tasks,
     moving_pairs,
     posture_symbol,
@@ -118,16 +119,7 @@ class PostureProblem(SessionOwner):
         #: Callers read the reach and orientation tasks by these names (viewer, files).
         self.reaches = tuple(t for t in self.tasks if isinstance(t, Reach))
         self.orientations = tuple(t for t in self.tasks if isinstance(t, Orientation))
-        if not self.objectives:
-            raise ProblemError("a posture problem needs at least one objective, e.g. "
-                               "Discomfort(weight=1.0).")
-        for objective in self.objectives:
-            if not isinstance(objective, Measure):
-                raise ProblemError(f"objective {objective!r} is not a vitruvian.measures."
-                                   f"Measure (e.g. Discomfort(weight=1.0)).")
-        names = [o.name for o in self.objectives]
-        if len(set(names)) != len(names):
-            raise ProblemError(f"each measure may appear once among the objectives; got {names}.")
+        check_objectives(self.objectives, problem="posture", example="Discomfort(weight=1.0)")
 
         self.q_initial = initial_posture(model, initial)
         self.free_indices, fixed_idx, fixed_q = select_dofs(model, free, fixed)

@@ -44,6 +44,7 @@ from vitruvian.io.taskfile import (
 from vitruvian.model import Model
 from vitruvian.posture.objectives import objective_from_name
 from vitruvian.posture.problem import PostureProblem
+from vitruvian.posture.seat import seat_task_problem
 from vitruvian.tasks import Orientation, Reach
 from vitruvian.tasks.obstacles import obstacle_from_dict
 
@@ -104,8 +105,6 @@ def build_task(task: TaskFile, *, model: Model | None = None) -> Task:
             self_collision=spec.self_collision, targets=spec.target_positions,
             look_at=spec.look_at)
         if spec.seat is not None:
-            from vitruvian.environment.seating import seat_task_problem
-
             problem = seat_task_problem(spec.seat, problem, free=spec.free, fixed=spec.fixed,
                                         initial=initial, where=f"{where}: seat")
     except VitruvianError as err:

@@ -28,8 +28,8 @@ from vitruvian.errors import ProblemError, UnknownNameError
 from vitruvian.model import Model
 from vitruvian.tasks.base import Context, Parameter, Task, Term
 
-__all__ = ["Assembly", "ParameterSet", "check_tasks", "moving_pairs", "posture_symbol",
-           "select_dofs"]
+__all__ = ["Assembly", "ParameterSet", "check_objectives", "check_tasks", "moving_pairs",
+           "posture_symbol", "select_dofs"]
 
 
 def select_dofs(model: Model, free: Sequence[str] | None,
@@ -58,6 +58,31 @@ def select_dofs(model: Model, free: Sequence[str] | None,
     if len(free_indices) == 0:
         raise ProblemError("no DOF is free: give 'free' groups that are not all fixed.")
     return free_indices, fixed_idx, np.array(fixed_state.q)
+
+
+def check_objectives(objectives: Sequence[Any], *, problem: str, example: str) -> None:
+    """The objectives of a posture or motion problem: at least one, each a
+    :class:`vitruvian.measures.Measure`, each measure once.
+
+    Args:
+        problem: ``"posture"`` or ``"motion"`` (named in the message).
+        example: What to suggest, e.g. ``"Discomfort(weight=1.0)"``.
+
+    Raises:
+        ProblemError: none given, something that is not a measure, or a measure twice.
+    """
+    from vitruvian.measures.core import Measure
+
+    if not objectives:
+        raise ProblemError(f"a {problem} problem needs at least one objective, e.g. "
+                           f"{example}.")
+    for objective in objectives:
+        if not isinstance(objective, Measure):
+            raise ProblemError(f"objective {objective!r} is not a vitruvian.measures.Measure "
+                               f"(e.g. {example}).")
+    names = [o.name for o in objectives]
+    if len(set(names)) != len(names):
+        raise ProblemError(f"each measure may appear once among the objectives; got {names}.")
 
 
 def check_tasks(model: Model, tasks: Iterable[Task]) -> None:

@@ -1,11 +1,11 @@
 """Obstacle tasks: environment shapes the body keeps clear of, and self-collision.
 
-The shapes (sphere, capsule, box, plane; meshes in :mod:`vitruvian.tasks.mesh`) give a
-signed clearance [m] between a body sphere and themselves, symbolic for the NLP and numeric
-for checks. :class:`ObstacleClearance` keeps every moving body sphere clear of a list of
-obstacles (meshes through their linearised contacts, NLP parameters re-queried at the
-solution); :class:`SelfCollision` keeps the body's own sphere pairs apart (Abdel-Malek et al.
-2006, Eq. 7). Body spheres and pairs come from the problem through the
+The shapes (sphere, capsule, box, oriented box, plane; meshes in
+:mod:`vitruvian.tasks.mesh`) give a signed clearance [m] between a body sphere and themselves,
+symbolic for the NLP and numeric for checks. :class:`ObstacleClearance` keeps every moving body
+sphere clear of a list of obstacles (meshes through their linearised contacts, NLP parameters
+re-queried at the solution); :class:`SelfCollision` keeps the body's own sphere pairs apart
+(Abdel-Malek et al. 2006, Eq. 7). Body spheres and pairs come from the problem through the
 :class:`~vitruvian.tasks.base.Context`.
 """
 
@@ -147,6 +147,62 @@ class PlaneObstacle:
         return shapes.plane_triangles(self.point, self.normal)
 
 
+@dataclass(frozen=True)
+class OrientedBoxObstacle:
+    """A box of any orientation the body keeps clear of (seat cushions and backrests).
+
+    Args:
+        center: Box centre [m], world frame.
+        axes: Rotation whose columns are the box's local x, y, z axes in the world frame.
+        size: Full edge lengths along the local axes [m].
+    """
+
+    center: tuple[float, float, float]
+    axes: tuple[tuple[float, float, float], ...]
+    size: tuple[float, float, float]
+    type: str = field(default="oriented_box", init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vector3(self.center, "oriented box center"))
+        object.__setattr__(self, "size", _vector3(self.size, "oriented box size"))
+        if min(self.size) <= 0:
+            raise ProblemError(f"oriented box size must be positive [m]; got {self.size}.")
+        R = np.asarray(self.axes, dtype=float)
+        if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9):
+            raise ProblemError("oriented box axes must be a 3×3 rotation (orthonormal columns).")
+        object.__setattr__(self, "axes", tuple(tuple(float(v) for v in row) for row in R))
+
+    @property
+    def rotation(self) -> np.ndarray:
+        return np.array(self.axes)
+
+    def clearance(self, p: Any, r: float) -> Any:
+        """Signed clearance [m] of a body sphere (centre ``p``, radius ``r``): smooth box SDF."""
+        local = casadi.mtimes(casadi.DM(self.rotation.T), p - casadi.DM(self.center))
+        half = casadi.DM(np.array(self.size) / 2)
+        u = casadi.sqrt(local ** 2 + 1e-10) - half
+        outside = casadi.sqrt(casadi.sumsqr(casadi.fmax(u, 0.0)) + 1e-12)
+        inside = casadi.fmin(casadi.mmax(u), 0.0)
+        return outside + inside - r
+
+    def clearance_numeric(self, p: np.ndarray, r: float) -> float:
+        local = self.rotation.T @ (np.asarray(p, dtype=float) - np.array(self.center))
+        u = np.abs(local) - np.array(self.size) / 2
+        return float(np.linalg.norm(np.maximum(u, 0.0)) + min(u.max(), 0.0) - r)
+
+    def corners(self) -> np.ndarray:
+        """The eight corners (8, 3) [m]."""
+        signs = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5)
+                          for z in (-0.5, 0.5)])
+        return np.array(self.center) + (signs * np.array(self.size)) @ self.rotation.T
+
+    def triangles(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(vertices (8, 3) [m], faces (12, 3))``, outward counter-clockwise."""
+        f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                      [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+        return self.corners(), f
+
+
 Obstacle = SphereObstacle | CapsuleObstacle | BoxObstacle | PlaneObstacle | MeshObstacle
 
 
@@ -278,6 +334,7 @@ __all__ = [
     "MeshObstacle",
     "Obstacle",
     "ObstacleClearance",
+    "OrientedBoxObstacle",
     "PlaneObstacle",
     "SelfCollision",
     "SphereObstacle",
