@@ -25,7 +25,7 @@ obstacles:                                  # [m], world frame
 self_collision: true
 measures: {discomfort: 1.0, vision: 0.2}    # weights; default {human_like: 1.0}
 look_at: [0.6, 0.0, 1.0]                    # vision target; default the first target
-seat: {...}                                 # seating; see vitruvian.environment.seating
+seat: {...}                                 # seating; see vitruvian.posture.seat
 ```
 
 A **motion task** adds (see :class:`MotionTaskSpec`) ``duration`` [s], ``time_steps``,
@@ -182,7 +182,7 @@ class TaskSpec(Strict):
     self_collision: bool = False
     measures: dict[str, Weight] = {"human_like": 1.0}
     look_at: Vector3 | None = None
-    seat: dict[str, Any] | None = None      # seating; see vitruvian.environment.seating
+    seat: dict[str, Any] | None = None      # seating; see vitruvian.posture.seat
 
     @field_validator("measures")
     @classmethod
