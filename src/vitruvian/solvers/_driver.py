@@ -25,17 +25,27 @@ STATUS_TEXT = {
 
 #: Layout of the settings vector passed to the solve.
 SETTINGS = ("max_iterations", "step_tolerance", "constraint_tolerance", "accept_step",
-            "qp_primal_tolerance", "min_step_length")
+            "qp_primal_tolerance", "min_step_length", "screen_radius")
+
+#: The QP screens its inequality rows (and ``SQPOptions(hessian="auto")`` leaves their
+#: curvature out) when there are at least this many.
+SCREEN_ROWS = 24
 
 #: Layout of the information vector returned by the solve.
 INFO = ("status", "iterations", "f", "violation", "kkt", "rho", "shift", "qp_iterations",
         "line_search_steps")
 
-SOURCE = r"""
+SOURCE = f"#define VT_SCREEN_ROWS {SCREEN_ROWS}\n" + r"""
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include "daqp/api.h"
+/* The driver is small: compile it optimised even when the generated functions above it are
+   built at -O0 or -O1 to keep a large NLP's compile time down (GCC; other compilers use the
+   command-line level). */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize ("O2")
+#endif
 
 #define VT_INFO_SIZE 9
 #define VT_ACTIVE 1
@@ -48,6 +58,11 @@ typedef struct {
   casadi_int* iw;
   casadi_real* w;
 } vt_work;
+
+typedef struct {            /* scratch of the screened QP (see vt_qp_screened) */
+  int *keep, *rows, *sense, *cold, *gcoupled, *coupled, *cidx;
+  double *A, *G, *f, *lo, *up, *lam, *d;
+} vt_screen;
 
 static int vt_work_init(vt_work* wk, casadi_int sz_arg, casadi_int sz_res, casadi_int sz_iw,
                         casadi_int sz_w) {
@@ -62,19 +77,28 @@ static void vt_work_free(vt_work* wk) {
   free((void*) wk->arg); free(wk->res); free(wk->iw); free(wk->w);
 }
 
-/* Cholesky test of the symmetric n x n matrix G (row-major); L is scratch. 0 if positive
-   definite with every pivot above tiny. */
-static int vt_cholesky(const double* G, double* L, int n, double tiny) {
+/* Cholesky test of the symmetric n x n matrix G (row-major); L is scratch, first n ints of
+   scratch. 0 if positive definite with every pivot above tiny. Profile (envelope) form
+   (George & Liu 1981, Ch. 4): row i of L is zero left of row i's first nonzero of G, so the
+   sums skip those terms; the pivots are those of the dense algorithm (the terms skipped are
+   exact zeros), and a Hessian that couples few DOFs (the rest diagonal) costs little. */
+static int vt_cholesky(const double* G, double* L, int n, double tiny, int* first) {
   int i, j, k;
+  for (i = 0; i < n; ++i) {
+    for (k = 0; k < i && G[i * n + k] == 0.0; ++k) {}
+    first[i] = k;
+  }
   for (j = 0; j < n; ++j) {
     double s = G[j * n + j];
-    for (k = 0; k < j; ++k) s -= L[j * n + k] * L[j * n + k];
+    for (k = first[j]; k < j; ++k) s -= L[j * n + k] * L[j * n + k];
     if (!(s > tiny)) return 1;
     s = sqrt(s);
     L[j * n + j] = s;
     for (i = j + 1; i < n; ++i) {
+      if (first[i] > j) continue;            /* L[i][j] is zero and never read */
       double t = G[i * n + j];
-      for (k = 0; k < j; ++k) t -= L[i * n + k] * L[j * n + k];
+      for (k = first[i] > first[j] ? first[i] : first[j]; k < j; ++k)
+        t -= L[i * n + k] * L[j * n + k];
       L[i * n + j] = t / s;
     }
   }
@@ -166,6 +190,109 @@ static int vt_qp(int n, int m, double* G, double* grad, double* A, double* blo, 
   return flag;
 }
 
+/* The same QP, made smaller in two exact ways (for many self-collision pairs, few of them
+   near contact, on a body whose Hessian couples only the DOFs of the reaching chains):
+   1. Rows: most inequality rows are left out while they are far from their bounds. Kept:
+      the equalities, the rows of the last active set, and every row within `radius` of a
+      bound for a step of that size (|slack| <= radius * |A_i|_1). After a solve the rows
+      left out are checked at the step; any it violates join and the QP is solved again,
+      warm. The step returned satisfies every row, so it is the unique minimiser of the
+      strictly convex full QP (a relaxation's minimiser that is feasible for the full QP).
+   2. DOFs: a DOF that no kept row involves and that G does not couple to another (its row
+      of G is diagonal) separates from the rest: d_j = clip(-grad_j / G_jj) to its bounds,
+      in closed form; DAQP solves the coupled DOFs only.
+   Multipliers of the rows left out are 0. */
+static int vt_qp_screened(int n, int m, const double* G, const double* grad,
+                          const double* At, const double* blo, const double* bup, int* sense,
+                          const int* cold, double* d, double* lam, double tol, double radius,
+                          int* iterations, vt_screen* sc) {
+  int i, j, k, a, b, kept = 0, flag = 1;
+  for (j = 0; j < n; ++j) {                   /* DOFs that G couples to another */
+    int c = 0;
+    for (k = 0; k < n && !c; ++k) c = k != j && G[j * n + k] != 0.0;
+    sc->gcoupled[j] = c;
+  }
+  for (i = 0; i < m; ++i) {
+    int keep = (cold[n + i] & VT_IMMUTABLE) || (sense[n + i] & VT_ACTIVE);
+    if (!keep) {
+      double norm = 0.0;
+      for (j = 0; j < n; ++j) norm += fabs(At[i * n + j]);
+      double reach = radius * norm;
+      keep = blo[n + i] > -reach || bup[n + i] < reach;
+    }
+    sc->keep[i] = keep;
+    kept += keep;
+  }
+  for (int round = 0; round <= m; ++round) {
+    int nc = 0;
+    for (j = 0; j < n; ++j) sc->coupled[j] = sc->gcoupled[j];
+    for (i = 0; i < m; ++i) {
+      if (!sc->keep[i]) continue;
+      const double* row = At + (size_t) i * n;
+      for (j = 0; j < n; ++j) if (row[j] != 0.0) sc->coupled[j] = 1;
+    }
+    for (j = 0; j < n; ++j) if (sc->coupled[j]) sc->cidx[nc++] = j;
+    if (nc == 0 && kept > 0) {               /* rows without coefficients: keep them all */
+      for (j = 0; j < n; ++j) { sc->coupled[j] = 1; sc->cidx[j] = j; }
+      nc = n;
+    }
+    /* the reduced QP: coupled DOFs (bounds first), then the kept rows */
+    for (a = 0; a < nc; ++a) {
+      int ja = sc->cidx[a];
+      sc->f[a] = grad[ja]; sc->lo[a] = blo[ja]; sc->up[a] = bup[ja];
+      sc->sense[a] = sense[ja]; sc->cold[a] = cold[ja];
+      for (b = 0; b < nc; ++b) sc->G[a * nc + b] = G[ja * n + sc->cidx[b]];
+    }
+    k = 0;
+    for (i = 0; i < m; ++i) {
+      if (!sc->keep[i]) continue;
+      sc->rows[k] = i;
+      for (a = 0; a < nc; ++a) sc->A[(size_t) k * nc + a] = At[(size_t) i * n + sc->cidx[a]];
+      sc->lo[nc + k] = blo[n + i]; sc->up[nc + k] = bup[n + i];
+      sc->sense[nc + k] = sense[n + i]; sc->cold[nc + k] = cold[n + i];
+      ++k;
+    }
+    if (nc > 0) {
+      flag = vt_qp(nc, k, sc->G, sc->f, sc->A, sc->lo, sc->up, sc->sense, sc->cold, sc->d,
+                   sc->lam, tol, iterations);
+      if (flag < 0) return flag;
+    }
+    /* the separated DOFs in closed form; DAQP's sign: G d + grad + lam = 0 */
+    for (j = 0; j < n; ++j) {
+      if (sc->coupled[j]) continue;
+      double gjj = G[j * n + j], v = -grad[j] / gjj, mu = 0.0;
+      if (v < blo[j]) v = blo[j];
+      if (v > bup[j]) v = bup[j];
+      if (v != -grad[j] / gjj) mu = -(gjj * v + grad[j]);
+      d[j] = v; lam[j] = mu;
+      sense[j] = mu > 0 ? VT_ACTIVE : (mu < 0 ? (VT_ACTIVE | VT_LOWER) : 0);
+    }
+    for (a = 0; a < nc; ++a) {
+      int ja = sc->cidx[a];
+      d[ja] = sc->d[a]; lam[ja] = sc->lam[a]; sense[ja] = sc->sense[a];
+    }
+    /* the active set found, scattered back (rows left out are inactive) */
+    for (i = 0; i < m; ++i) {
+      if (!(cold[n + i] & VT_IMMUTABLE)) sense[n + i] = 0;
+      lam[n + i] = 0.0;
+    }
+    for (k = 0; k < kept; ++k) { sense[n + sc->rows[k]] = sc->sense[nc + k];
+                                 lam[n + sc->rows[k]] = sc->lam[nc + k]; }
+    /* the rows left out, at the step: add those it violates */
+    int added = 0;
+    for (i = 0; i < m; ++i) {
+      if (sc->keep[i]) continue;
+      double r = 0.0;
+      const double* row = At + (size_t) i * n;
+      for (j = 0; j < n; ++j) r += row[j] * d[j];
+      if (r < blo[n + i] - tol || r > bup[n + i] + tol) { sc->keep[i] = 1; ++added; }
+    }
+    if (!added) break;
+    kept += added;
+  }
+  return flag;
+}
+
 /* The SQP. settings: see SETTINGS; info: see INFO. sense (n + m ints) and memory (1 double,
    the last regularisation) persist between solves of one solver object. */
 CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const double* lbx,
@@ -175,7 +302,7 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
   const int n = VT_N, m = VT_NG;
   const int max_iter = (int) settings[0];
   const double step_tol = settings[1], con_tol = settings[2], accept_step = settings[3];
-  const double qp_tol = settings[4], min_t = settings[5];
+  const double qp_tol = settings[4], min_t = settings[5], radius = settings[6];
   casadi_int a1, r1, i1, w1, a2, r2, i2, w2;
   vt_work ev, fg;
   int status = 1, it = 0, qp_iterations = 0, ls_steps = 0, i, j, k;
@@ -186,15 +313,18 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
   int* cold = (int*) calloc((size_t) (n + m) + 1, sizeof(int));
   int* eq = (int*) calloc((size_t) m + 1, sizeof(int));
   int* rows_eq = (int*) calloc((size_t) m + 1, sizeof(int));
+  int* first = (int*) calloc((size_t) n + 1, sizeof(int));
   double *x, *grad, *g, *At, *H, *G, *L, *JtJ, *d, *mult, *blo, *bup, *lam_g, *lam_x;
   double *x_t, *g_t, *lg_new, *lx_new, *gq, *Aq;
   double f_t = 0.0;
+  vt_screen sc;
+  int screening = 0;
   memset(info, 0, VT_INFO_SIZE * sizeof(double));
   VT_EVAL_WORK(&a1, &r1, &i1, &w1);
   VT_FG_WORK(&a2, &r2, &i2, &w2);
-  if (!block || !cold || !eq || !rows_eq || vt_work_init(&ev, a1, r1, i1, w1)
+  if (!block || !cold || !eq || !rows_eq || !first || vt_work_init(&ev, a1, r1, i1, w1)
       || vt_work_init(&fg, a2, r2, i2, w2)) {
-    free(block); free(cold); free(eq); free(rows_eq);
+    free(block); free(cold); free(eq); free(rows_eq); free(first);
     info[0] = 6;
     return 6;
   }
@@ -206,6 +336,25 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
   for (i = 0; i < m; ++i) {
     if (lbg[i] == ubg[i]) { eq[i] = 1; cold[n + i] = VT_ACTIVE | VT_IMMUTABLE;
                             rows_eq[n_eq++] = i; }
+  }
+  /* many inequality rows (e.g. self-collision pairs): screen them (see vt_qp_screened) */
+  memset(&sc, 0, sizeof(sc));
+  if (radius > 0.0 && m - n_eq >= VT_SCREEN_ROWS) {
+    size_t nm = (size_t) (n + m);
+    sc.keep = (int*) calloc(4 * nm + 3 * (size_t) n + 4, sizeof(int));
+    sc.A = (double*) calloc((size_t) m * n + (size_t) n * n + 2 * (size_t) n + 3 * nm + 4,
+                            sizeof(double));
+    if (!sc.keep || !sc.A) {
+      free(sc.keep); free(sc.A); vt_work_free(&ev); vt_work_free(&fg);
+      free(block); free(cold); free(eq); free(rows_eq); free(first);
+      info[0] = 6;
+      return 6;
+    }
+    sc.rows = sc.keep + nm; sc.sense = sc.rows + nm; sc.cold = sc.sense + nm;
+    sc.gcoupled = sc.cold + nm; sc.coupled = sc.gcoupled + n; sc.cidx = sc.coupled + n;
+    sc.G = sc.A + (size_t) m * n; sc.f = sc.G + (size_t) n * n; sc.lo = sc.f + n;
+    sc.up = sc.lo + nm; sc.lam = sc.up + nm; sc.d = sc.lam + nm;
+    screening = 1;
   }
   for (i = 0; i < n + m; ++i) if (cold[i] & VT_IMMUTABLE) sense[i] = cold[i];
   for (j = 0; j < n; ++j) {
@@ -250,18 +399,18 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
     shift = 0.0;
     if (rho > 0.0 && n_eq) {
       for (k = 0; k < n * n; ++k) G[k] = H[k] + rho * JtJ[k];
-      ok = !vt_cholesky(G, L, n, tiny);
+      ok = !vt_cholesky(G, L, n, tiny, first);
     }
     if (!ok) {
       memcpy(G, H, sizeof(double) * n * n);
-      ok = !vt_cholesky(G, L, n, tiny);
+      ok = !vt_cholesky(G, L, n, tiny, first);
       if (ok) rho = 0.0;
     }
     if (!ok && n_eq && jtj_max > 0.0) {
       double r = 1e-3 * scale / jtj_max;
       for (int tries = 0; tries < 4 && !ok; ++tries, r *= 10.0) {
         for (k = 0; k < n * n; ++k) G[k] = H[k] + r * JtJ[k];
-        ok = !vt_cholesky(G, L, n, tiny);
+        ok = !vt_cholesky(G, L, n, tiny, first);
         if (ok) rho = r;
       }
     }
@@ -270,7 +419,7 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
       if (rho > 0.0 && n_eq) for (k = 0; k < n * n; ++k) G[k] = H[k] + rho * JtJ[k];
       else memcpy(G, H, sizeof(double) * n * n);
       shift = vt_modified_cholesky(G, L, n, 1e-8 * scale);
-      ok = !vt_cholesky(G, L, n, tiny);
+      ok = !vt_cholesky(G, L, n, tiny, first);
     }
     if (!ok) {
       rho = 0.0;
@@ -278,7 +427,7 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
       for (int tries = 0; tries < 40 && !ok; ++tries, s *= 4.0) {
         memcpy(G, H, sizeof(double) * n * n);
         for (j = 0; j < n; ++j) G[j * n + j] += s;
-        ok = !vt_cholesky(G, L, n, tiny);
+        ok = !vt_cholesky(G, L, n, tiny, first);
         if (ok) shift = s;
       }
     }
@@ -305,10 +454,16 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
         }
         blo[n + i] = lo; bup[n + i] = up;
       }
-      memcpy(gq, grad, sizeof(double) * n);
-      memcpy(L, G, sizeof(double) * n * n);       /* DAQP gets copies: A, H, f may be scaled */
-      if (m) memcpy(Aq, At, sizeof(double) * m * n);
-      flag = vt_qp(n, m, L, gq, Aq, blo, bup, sense, cold, d, mult, qp_tol, &qp_iterations);
+      if (screening) {
+        flag = vt_qp_screened(n, m, G, grad, At, blo, bup, sense, cold, d, mult, qp_tol,
+                              radius, &qp_iterations, &sc);
+      } else {
+        memcpy(gq, grad, sizeof(double) * n);
+        memcpy(L, G, sizeof(double) * n * n);     /* DAQP gets copies: A, H, f may be scaled */
+        if (m) memcpy(Aq, At, sizeof(double) * m * n);
+        flag = vt_qp(n, m, L, gq, Aq, blo, bup, sense, cold, d, mult, qp_tol,
+                     &qp_iterations);
+      }
       if (flag >= 0) break;
     }
     if (flag < 0) { status = 2; break; }
@@ -351,7 +506,17 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
       if (t < min_t) break;
       t *= 0.5;
     }
-    if (!accepted) { status = 3; break; }
+    if (!accepted) {
+      /* a step this small that no fraction of lowers the merit: the merit is flat to
+         rounding (e.g. a start at another solver's solution without its multipliers);
+         x is the solution to within the step, as the full-step test below accepts */
+      if (step <= accept_step && viol <= con_tol) {
+        memcpy(lam_g, lg_new, sizeof(double) * m);
+        memcpy(lam_x, lx_new, sizeof(double) * n);
+        status = 0; break;
+      }
+      status = 3; break;
+    }
     memcpy(x, x_t, sizeof(double) * n);
     for (i = 0; i < m; ++i) lam_g[i] += t * (lg_new[i] - lam_g[i]);
     for (j = 0; j < n; ++j) lam_x[j] += t * (lx_new[j] - lam_x[j]);
@@ -376,7 +541,8 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
   info[0] = status; info[1] = it; info[2] = f; info[3] = viol; info[4] = kkt; info[5] = rho;
   info[6] = shift; info[7] = qp_iterations; info[8] = ls_steps;
   vt_work_free(&ev); vt_work_free(&fg);
-  free(block); free(cold); free(eq); free(rows_eq);
+  free(block); free(cold); free(eq); free(rows_eq); free(first); free(sc.keep);
+  free(sc.A);
   return status;
 }
 """

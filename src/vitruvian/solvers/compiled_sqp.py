@@ -16,6 +16,18 @@ active-set method), warm-started from the last active set, with Powell's relaxat
 linearised constraints when they are inconsistent with the bounds; an l1 merit line search
 (Han 1977) with Armijo backtracking. DAQP is linked statically from the copy CasADi ships.
 
+Large problems (the whole body: 105 DOFs, two reaches, 156 self-collision sphere pairs) stay
+fast in three exact ways. The curvature of the many inequality rows is left out of the
+Hessian (``SQPOptions(hessian="auto")``; their gradients stay in the QP, the KKT point is the
+same). Each QP keeps only the inequality rows near their bounds, adds any row the step
+violates and solves again (so its solution is the full QP's), and solves in closed form the
+DOFs that neither the Hessian nor a kept row couples to others; Cholesky tests skip the
+structural zeros of the Hessian (profile form). The generated evaluation is split into
+several C functions (objective and constraints, blocks of the Jacobian, the Hessian), which
+GCC compiles at -Og in about 30 s of CPU time for the whole body (as one 173,000-instruction
+function: 124 s at -O1, or 20 s at -O0 for code 2-3 times slower); the hand-written driver is
+compiled at -O2 whatever the level of the generated code.
+
 Everything is compiled once per machine and NLP (cached, see :mod:`vitruvian._codegen`).
 A solve that does not converge says so (``converged`` False and the reason); the caller falls
 back to a robust solver (IPOPT).
@@ -43,7 +55,7 @@ import numpy as np
 from vitruvian import _backend as B
 from vitruvian._codegen import compile_source, compiler
 from vitruvian.errors import MissingDependency, ProblemError
-from vitruvian.solvers._driver import INFO, SETTINGS, SOURCE, STATUS_TEXT
+from vitruvian.solvers._driver import INFO, SCREEN_ROWS, SETTINGS, SOURCE, STATUS_TEXT
 
 
 @dataclass(frozen=True)
@@ -62,9 +74,17 @@ class SQPOptions:
         hessian: ``"full"``: the Hessian of f + λᵀg over all constraints; ``"equality"``:
             only the equality constraints' curvature (many inequalities, such as
             self-collision pairs, enter through their gradients only: cheaper to evaluate
-            and to compile).
-        optimisation: Compiler flag; ``"auto"`` picks -O2, -O1 or -O0 by the size of the
-            generated functions (a 100-DOF Hessian at -O3 compiles for minutes).
+            and to compile; the KKT point is the same, convergence is superlinear while
+            they are inactive); ``"auto"``: ``"full"`` with fewer than
+            :data:`SCREEN_ROWS` inequality rows, else ``"equality"`` (a 156-pair
+            self-collision Hessian is 220,000 instructions of C, the rest 90,000).
+        screen_radius: With at least :data:`SCREEN_ROWS` inequality rows, each QP starts
+            from the rows within this step size [x units, ∞-norm] of a bound (plus the
+            equalities and the last active set); rows the step violates join and the QP is
+            solved again, so the QP's solution is the full QP's. 0 keeps every row.
+        optimisation: Compiler flag of the generated functions; ``"auto"`` picks -O2, -O1
+            or -O0 by their size, and :data:`SPLIT_LEVEL` for an evaluation split into
+            functions (see :data:`SPLIT_INSTRUCTIONS`).
     """
 
     max_iterations: int = 30
@@ -73,8 +93,9 @@ class SQPOptions:
     accept_step: float = 1e-6
     qp_primal_tolerance: float = 1e-9
     min_step_length: float = 1e-4
-    hessian: Literal["full", "equality"] = "full"
+    hessian: Literal["full", "equality", "auto"] = "auto"
     optimisation: str = "auto"
+    screen_radius: float = 0.03
 
     def __post_init__(self) -> None:
         if self.max_iterations < 1:
@@ -86,9 +107,12 @@ class SQPOptions:
             if not value > 0:
                 raise ProblemError(f"SQPOptions.{field} is {value}; expected a positive "
                                    "number.")
-        if self.hessian not in ("full", "equality"):
-            raise ProblemError(f"SQPOptions.hessian is {self.hessian!r}; expected 'full' or "
-                               "'equality'.")
+        if self.hessian not in ("full", "equality", "auto"):
+            raise ProblemError(f"SQPOptions.hessian is {self.hessian!r}; expected 'full', "
+                               "'equality' or 'auto'.")
+        if not self.screen_radius >= 0:
+            raise ProblemError(f"SQPOptions.screen_radius is {self.screen_radius}; expected "
+                               "a step size ≥ 0 (0 keeps every QP row).")
 
     def vector(self) -> np.ndarray:
         """The settings in the driver's order (:data:`~vitruvian.solvers._driver.SETTINGS`)."""
@@ -135,10 +159,51 @@ def available() -> bool:
         (folder / "include" / "daqp" / "api.h").is_file()
 
 
+#: Above this many instructions (evaluation and merit functions), the evaluation is generated
+#: as separate C functions (objective and constraints, blocks of the constraint Jacobian, the
+#: Hessian), each small enough for GCC to optimise quickly: the whole body's 173,000
+#: instructions as one function took 124 s of CPU at -O1 (one huge basic block) and run 2-3x
+#: slower at -O0.
+SPLIT_INSTRUCTIONS = 80_000
+
+#: Compiler flag of a split evaluation: -Og runs as fast as -O1 on this straight-line code
+#: (the Hessian part: 48 against 47 µs, 125 µs at -O0) and compiles in 0.6 of the time.
+SPLIT_LEVEL = "-Og"
+
+#: Largest constraint-Jacobian block of a split evaluation [instructions].
+JACOBIAN_BLOCK = 50_000
+
+
 def _level(instructions: int) -> str:
     if instructions < 30_000:
         return "-O2"
     return "-O1" if instructions < 150_000 else "-O0"
+
+
+def _split_evaluation(name: str, x: casadi.SX, p: casadi.SX, lam: casadi.SX, f: casadi.SX,
+                      grad: casadi.SX, g: casadi.SX, hessian: casadi.SX) -> casadi.Function:
+    """The evaluation (x, p, λ_g) → (f, ∇f, g, ∂g/∂xᵀ, ∇²L) as a CasADi MX function calling
+    separate SX functions, which the code generator writes as separate C functions: f, ∇f and
+    g; the transposed Jacobian in blocks of constraint rows; the Hessian. Same outputs as the
+    single function (each part is the same expression, in its own graph)."""
+    n, m = int(x.numel()), int(g.numel())
+    parts = casadi.Function(f"{name}_part_fg", [x, p], [f, grad, casadi.densify(g)])
+    blocks: list[casadi.Function] = []
+    if m:
+        whole = casadi.Function("probe", [x, p], [casadi.jacobian(g, x)])
+        count = max(1, -(-int(whole.n_instructions()) // JACOBIAN_BLOCK))
+        for k, rows in enumerate(np.array_split(np.arange(m), min(count, m))):
+            block = casadi.densify(casadi.jacobian(g[[int(i) for i in rows]], x).T)
+            blocks.append(casadi.Function(f"{name}_part_jac{k}", [x, p], [block]))
+    curvature = casadi.Function(f"{name}_part_hess", [x, p, lam], [hessian])
+    X = casadi.MX.sym("x", n)
+    P = casadi.MX.sym("p", int(p.numel()))
+    LAM = casadi.MX.sym("lam_g", m)
+    f_value, grad_value, g_value = parts(X, P)
+    jac_t = casadi.horzcat(*[block(X, P) for block in blocks]) if blocks else \
+        casadi.MX(n, 0)
+    return casadi.Function(f"{name}_eval", [X, P, LAM],
+                           [f_value, grad_value, g_value, jac_t, curvature(X, P, LAM)])
 
 
 class CompiledSQP:
@@ -156,6 +221,13 @@ class CompiledSQP:
     Raises:
         ProblemError: Shapes that do not match the NLP, or crossed bounds.
         MissingDependency: No C compiler, or CasADi without its DAQP library.
+
+    Attributes:
+        hessian: The Hessian used, ``"full"`` or ``"equality"`` (``"auto"`` resolved).
+        instructions: Size of the generated evaluation and merit functions [instructions].
+        split: True when the evaluation is generated as several C functions.
+        optimisation: The compiler flag of the generated functions.
+        library: The shared object (in the cache).
 
     Calls on one object are serialised by a lock (the remembered active set and
     regularisation are per object); use one object per thread for parallel solves.
@@ -186,7 +258,12 @@ class CompiledSQP:
                                     "dev")
         lam = casadi.SX.sym("lam_g", self.m)
         equality = self.lbg == self.ubg
-        rows = range(self.m) if self.options.hessian == "full" else np.flatnonzero(equality)
+        hessian_kind = self.options.hessian
+        if hessian_kind == "auto":
+            many = int(np.count_nonzero(~equality)) >= SCREEN_ROWS
+            hessian_kind = "equality" if many else "full"
+        self.hessian = hessian_kind
+        rows = range(self.m) if hessian_kind == "full" else np.flatnonzero(equality)
         lagrangian = f
         for i in rows:
             lagrangian = lagrangian + lam[int(i)] * g[int(i)]
@@ -196,9 +273,14 @@ class CompiledSQP:
         evaluate = casadi.Function(f"{name}_eval", [x, p, lam],
                                    [f, grad, casadi.densify(g), jac_t, hessian])
         merit = casadi.Function(f"{name}_fg", [x, p], [f, casadi.densify(g)])
+        self.instructions = int(evaluate.n_instructions() + merit.n_instructions())
+        self.split = self.instructions >= SPLIT_INSTRUCTIONS
+        if self.split:
+            evaluate = _split_evaluation(name, x, p, lam, f, grad, g, hessian)
         level = self.options.optimisation
         if level == "auto":
-            level = _level(evaluate.n_instructions() + merit.n_instructions())
+            level = SPLIT_LEVEL if self.split else _level(self.instructions)
+        self.optimisation = level
         generator = casadi.CodeGenerator(f"{name}.c", {"with_header": False})
         generator.add(evaluate)
         generator.add(merit)
