@@ -14,6 +14,7 @@ motion.
 
 from vitruvian.io.motion_file import MotionData, motion_to_dict, read_motion, write_motion
 from vitruvian.motion.bspline import BSplineBasis, clamped_uniform_knots, cox_de_boor
+from vitruvian.motion.library import LibraryEntry, MotionLibrary
 from vitruvian.motion.objectives import MotionMeasure, TorqueEffort
 from vitruvian.motion.path import MinimumJerkPath, minimum_jerk_profile
 from vitruvian.motion.problem import MotionProblem, frame_measures
@@ -24,9 +25,11 @@ from vitruvian.motion.steps import At, MotionContext
 __all__ = [
            "At",
            "BSplineBasis",
+           "LibraryEntry",
            "MinimumJerkPath",
            "MotionContext",
            "MotionData",
+           "MotionLibrary",
            "MotionMeasure",
            "MotionOptions",
            "MotionProblem",

@@ -45,7 +45,6 @@ thread.
 from __future__ import annotations
 
 import threading
-import weakref
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -54,6 +53,7 @@ import numpy as np
 
 from vitruvian import _backend as B
 from vitruvian import measures
+from vitruvian._sessions import SessionOwner
 from vitruvian.dynamics.balance import polygon_halfplanes, support_polygon
 from vitruvian.dynamics.loads import Load, load_segment
 from vitruvian.dynamics.rnea import GRAVITY, rnea
@@ -76,7 +76,13 @@ from vitruvian.motion.steps import (
 from vitruvian.posture.objectives import Discomfort
 from vitruvian.posture.problem import initial_posture
 from vitruvian.posture.spheres import body_spheres, collision_pairs
-from vitruvian.tasks.assembly import ParameterSet, check_tasks, moving_pairs, select_dofs
+from vitruvian.tasks.assembly import (
+    ParameterSet,
+    check_objectives,
+    check_tasks,
+    moving_pairs,
+    select_dofs,
+)
 from vitruvian.tasks.base import Task
 from vitruvian.tasks.kinematic import Reach
 from vitruvian.tasks.obstacles import Obstacle, ObstacleClearance, SelfCollision
@@ -93,7 +99,7 @@ def _check_positive(value: Any, what: str, unit: str) -> float:
     return float(value)
 
 
-class MotionProblem:
+class MotionProblem(SessionOwner):
     """Kinematic or dynamic motion prediction (Abdel-Malek et al. 2006, §4–5; motion.md).
 
     Args:
@@ -173,16 +179,8 @@ class MotionProblem:
         #: The reach tasks among ``tasks`` (read by motion files and the viewer).
         self.reaches = tuple(t for t in self.tasks if isinstance(t, Reach))
         self.objectives = tuple(objectives)
-        if not self.objectives:
-            raise ProblemError("a motion problem needs at least one objective, e.g. "
-                               "Discomfort() or TorqueEffort().")
-        for objective in self.objectives:
-            if not isinstance(objective, Measure):
-                raise ProblemError(f"objective {objective!r} is not a vitruvian.measures."
-                                   f"Measure (e.g. Discomfort() or TorqueEffort()).")
-        names = [o.name for o in self.objectives]
-        if len(set(names)) != len(names):
-            raise ProblemError(f"each objective may appear once; got {names}.")
+        check_objectives(self.objectives, problem="motion",
+                         example="Discomfort() or TorqueEffort()")
         self.obstacles = tuple(obstacles)
         self.self_collision = bool(self_collision)
         self.loads = tuple(loads)
@@ -266,8 +264,7 @@ class MotionProblem:
     def __getstate__(self) -> dict[str, Any]:
         """The problem's definition; the CasADi functions are rebuilt on unpickling."""
         return {k: v for k, v in self.__dict__.items()
-                if k not in self._built_names and k not in ("_local", "_sessions",
-                                                            "_sessions_lock", "_cache_lock")}
+                if k not in self._built_names and k not in self._SESSION_ATTRIBUTES}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -277,10 +274,10 @@ class MotionProblem:
             self._build()
         self._built_names = frozenset(set(self.__dict__) - before)
 
+    _SESSION_ATTRIBUTES = (*SessionOwner._SESSION_ATTRIBUTES, "_cache_lock")
+
     def _init_sessions(self) -> None:
-        self._local = threading.local()
-        self._sessions: weakref.WeakSet[Any] = weakref.WeakSet()
-        self._sessions_lock = threading.Lock()
+        super()._init_sessions()
         self._cache_lock = threading.Lock()
 
     def session(self) -> Any:
@@ -288,26 +285,7 @@ class MotionProblem:
         solution (:class:`~vitruvian.motion.session.MotionSession`)."""
         from vitruvian.motion.session import MotionSession
 
-        session = MotionSession(self)
-        with self._sessions_lock:
-            self._sessions.add(session)
-        return session
-
-    def default_session(self) -> Any:
-        """The calling thread's default session (used by :meth:`solve`)."""
-        session = getattr(self._local, "session", None)
-        if session is None:
-            session = self.session()
-            self._local.session = session
-        return session
-
-    def reset(self) -> None:
-        """Forget the last solution of every session of this problem (a solve never depends
-        on it unless asked to with ``warm_start=True``)."""
-        with self._sessions_lock:
-            sessions = list(self._sessions)
-        for session in sessions:
-            session.reset()
+        return self._register_session(MotionSession(self))
 
     # ------------------------------------------------------------------ construction helpers
     def _layout(self) -> None:
@@ -333,6 +311,10 @@ class MotionProblem:
         self._NS = [N @ S for N in self._N]
         self._N0 = [N @ fixed_rows for N in self._N]      # (ts,) weights of q0
         self._NS_stack = np.stack(self._NS)                                  # (3, ts, R)
+        # _z in one product: [NS_q NS_dq NS_ddq] (ts, 3R) times blockdiag(X, X, X)
+        self._NS_wide = np.hstack(self._NS)
+        q0 = self.q_initial[self.free_indices]
+        self._Z0 = np.hstack([np.outer(N0, q0) for N0 in self._N0])          # (ts, 3 nf)
         R = self.n_rows
         self._basis_products = np.einsum("djr,ejs->dejrs", self._NS_stack,
                                          self._NS_stack).reshape(3, 3, len(self.s), R * R)
@@ -609,6 +591,8 @@ class MotionProblem:
         self._value_native = mapped_native_function(self._step_value, ts, optimisation=level)
         self._track_native = native_function(self._error_fn, optimisation="-O1")
         self._report_native: Any = None
+        # the target errors of every step in one call (the result's path errors)
+        self._errors_native = mapped_native_function(self._error_fn, ts, optimisation="-O1")
 
     def _report_template(self) -> Any:
         """Compiled report of every step in one call: torques (n_dof, ts) [N·m], ground force
@@ -648,6 +632,14 @@ class MotionProblem:
         defaults = {(k, "target"): v for k, v in self.default_targets.items()}
         return self._params.values(self._given(targets, orientations, values),
                                    defaults=defaults)
+
+    def library_parameters(self, targets: Mapping[str, Any] | None = None, *,
+                           orientations: Mapping[str, Any] | None = None,
+                           values: Mapping[str, Mapping[str, Any]] | None = None
+                           ) -> np.ndarray:
+        """The task-parameter vector of these targets (validated; defaults filled in), the
+        space in which a :class:`~vitruvian.motion.MotionLibrary` finds the nearest motion."""
+        return np.array(self._base_parameters(targets, orientations, values), dtype=float)
 
     def paths(self, targets: Mapping[str, Any] | None = None) -> dict[str, MinimumJerkPath]:
         """The paths of the path-following tasks for these targets (validated)."""
@@ -720,9 +712,7 @@ class MotionProblem:
     def _z(self, x: np.ndarray) -> np.ndarray:
         """(ts, 3 nf): q, q̇, q̈ of the free DOFs at every step."""
         X = np.reshape(x, (self.n_rows, self.n_free), order="F")
-        q0 = self.q_initial[self.free_indices]
-        return np.hstack([NS @ X + np.outer(N0, q0) for NS, N0 in
-                          zip(self._NS, self._N0, strict=True)])
+        return self._NS_wide @ np.kron(np.eye(3), X) + self._Z0
 
     def step_postures(self, x: np.ndarray) -> np.ndarray:
         """The whole posture at every time step, shape (time_steps, n_dof)."""
@@ -797,8 +787,9 @@ class MotionProblem:
         Args:
             targets: ``{key: (x, y, z)}`` [m]; defaults from the problem.
             options: :class:`MotionOptions`.
-            initial_guess: Design variables (``n_variables``,) or a previous
-                :class:`MotionResult`; default an IK track of the paths.
+            initial_guess: Design variables (``n_variables``,), a previous
+                :class:`MotionResult` or a :class:`~vitruvian.motion.MotionLibrary` (the
+                motion of its nearest targets); default an IK track of the paths.
             allow_failure: Return a non-converged result instead of raising.
             orientations: ``{key: direction}`` for orientation tasks.
             values: ``{task key: {parameter name: value}}`` for other task parameters.
@@ -830,22 +821,24 @@ class MotionProblem:
         return self.default_session().torques(q, dq, ddq)
 
     def ipopt_reference(self, targets: Mapping[str, Any] | None = None, *,
-                        tolerance: float = 1e-8) -> dict[str, Any]:
+                        tolerance: float = 1e-8, x0: np.ndarray | None = None,
+                        max_iterations: int = 3000) -> dict[str, Any]:
         """The same NLP (per-step functions, bounds, scaling, initial guess) solved by IPOPT
         with exact derivatives: the reference optimum that the SQP is checked and benchmarked
         against (slow: seconds for the 43-step reach).
 
         Returns:
-            ``{"objective", "iterations", "wall_time" [s], "success"}``; the objective is
-            unscaled, as :attr:`MotionResult.objective`.
+            ``{"objective", "iterations", "wall_time" [s], "success", "x"}``; the objective
+            is unscaled, as :attr:`MotionResult.objective`; ``x`` the design variables.
         """
         import time
 
         session = self.session()
         P, _ = self.step_parameters(targets)
-        x0 = session.initial_guess(P)
-        P = self.with_contacts(P, self.step_postures(x0))
-        f0, _, _ = session.evaluate(x0, self.pack(P, 1.0))
+        guess = session.initial_guess(P)      # the objective scale is the IK track's
+        P = self.with_contacts(P, self.step_postures(guess))
+        f0, _, _ = session.evaluate(guess, self.pack(P, 1.0))
+        x0 = guess if x0 is None else np.clip(np.asarray(x0, dtype=float), self._lbx, self._ubx)
         nf, rows, ts = self.n_free, self.n_rows, self.time_steps
         x = casadi.SX.sym("x", self.n_variables)
         X = casadi.reshape(x, rows, nf)
@@ -865,12 +858,14 @@ class MotionProblem:
         solver = casadi.nlpsol("vt_motion_reference", "ipopt",
                                {"x": x, "f": f, "g": casadi.vertcat(*g) if g else casadi.SX(0, 1)},
                                {"ipopt.print_level": 0, "print_time": 0,
-                                "ipopt.tol": float(tolerance)})
+                                "ipopt.tol": float(tolerance),
+                                "ipopt.max_iter": int(max_iterations)})
         started = time.perf_counter()
         out = solver(x0=x0, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
         stats = solver.stats()
         return {"objective": float(out["f"]) * f0, "iterations": int(stats["iter_count"]),
-                "wall_time": time.perf_counter() - started, "success": bool(stats["success"])}
+                "wall_time": time.perf_counter() - started, "success": bool(stats["success"]),
+                "x": np.array(out["x"], dtype=float).ravel()}
 
     def failure_text(self, result: MotionResult) -> str:
         """A one-line explanation naming the time steps that cannot be met."""

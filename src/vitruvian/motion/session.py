@@ -48,6 +48,12 @@ def _instance(native: Any) -> Any:
     return NativeFunction(native.function, native.library)
 
 
+def _is_library(value: Any) -> bool:
+    """Whether ``value`` is a :class:`~vitruvian.motion.MotionLibrary` (by its interface, so
+    a module imported twice, as doctest collection does, still counts)."""
+    return callable(getattr(value, "nearest", None)) and callable(getattr(value, "check", None))
+
+
 class MotionSession:
     """Solves one :class:`~vitruvian.motion.MotionProblem`, one solve at a time.
 
@@ -71,6 +77,7 @@ class MotionSession:
         self._value = _instance(problem._value_native)
         self._track = _instance(problem._track_native)
         self._report: Any = None
+        self._errors = _instance(problem._errors_native)
         self._busy = threading.Lock()
         self._last: MotionResult | None = None
         # what the shared SQP loop reads (motion/sqp.py)
@@ -217,17 +224,28 @@ class MotionSession:
             raise NotConverged(self.problem.failure_text(result), result)
         return result
 
-    def _start(self, initial_guess: Any, P: np.ndarray) -> np.ndarray:
+    def design_variables(self, result: MotionResult) -> np.ndarray:
+        """The design variables (``problem.n_variables``,) of a motion of this problem."""
+        problem = self.problem
+        C = result.control_points[:, problem.free_indices]
+        if C.shape[0] != problem.basis.n_control:
+            raise ProblemError(f"initial_guess has {C.shape[0]} control points; this "
+                               f"problem uses {problem.basis.n_control}.")
+        rows = [int(np.flatnonzero(problem._S[:, c])[0]) for c in range(problem.n_rows)]
+        return np.ravel(C[rows], order="F")
+
+    def _start(self, initial_guess: Any, P: np.ndarray,
+               parameters: np.ndarray | None = None) -> np.ndarray:
         problem = self.problem
         if initial_guess is None:
             x0 = self.initial_guess(P)
         elif isinstance(initial_guess, MotionResult):
-            C = initial_guess.control_points[:, problem.free_indices]
-            if C.shape[0] != problem.basis.n_control:
-                raise ProblemError(f"initial_guess has {C.shape[0]} control points; this "
-                                   f"problem uses {problem.basis.n_control}.")
-            rows = [int(np.flatnonzero(problem._S[:, c])[0]) for c in range(problem.n_rows)]
-            x0 = np.ravel(C[rows], order="F")
+            x0 = self.design_variables(initial_guess)
+        elif _is_library(initial_guess):
+            initial_guess.check(problem)
+            if parameters is None:
+                raise ProblemError("a MotionLibrary start needs the task parameters.")
+            x0 = np.array(initial_guess.nearest(parameters).x)
         else:
             x0 = np.asarray(initial_guess, dtype=float)
             if x0.shape != (problem.n_variables,):
@@ -245,7 +263,10 @@ class MotionSession:
         started = time.perf_counter()
         P, paths = problem.step_parameters(targets, orientations=orientations, values=values,
                                            look_at=look_at)
-        x0 = self._start(initial_guess, P)
+        from_library = _is_library(initial_guess)
+        parameters = problem.library_parameters(targets, orientations=orientations,
+                                                values=values) if from_library else None
+        x0 = self._start(initial_guess, P, parameters)
         # mesh contacts linearised at the start guess's postures, not the start's
         P = problem.with_contacts(P, problem.step_postures(x0))
         f0, _, _ = self.evaluate(x0, problem.pack(P, 1.0))
@@ -289,9 +310,8 @@ class MotionSession:
         errors: dict[str, np.ndarray] = {}
         bad: dict[str, list[int]] = {}
         if problem._errors:
-            values = np.stack([np.array(self._track(q[j, problem.free_indices], P[j],
-                                                    problem.q_initial)[0]).ravel()
-                               for j in range(problem.time_steps)])   # copies: buffers
+            values = np.array(self._errors(q[:, problem.free_indices].T, P.T, np.broadcast_to(
+                problem.q_initial[:, None], (model.n_dof, problem.time_steps)))[0]).T
             offset = 0
             for key, size, _, mask in problem._errors:
                 err = np.linalg.norm(values[:, offset:offset + size], axis=1)

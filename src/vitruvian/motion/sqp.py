@@ -74,7 +74,7 @@ class _MotionStrategy:
 
 def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iterations: int = 100,
                    tolerance: float = 1e-3, feasibility: float = 0.02,
-                   use_quadprog: bool = False) -> SQPOutcome:
+                   use_quadprog: bool = False, damping: float = 1e-3) -> SQPOutcome:
     """Solve ``problem`` (a :class:`~vitruvian.motion.MotionProblem`) from ``x0``.
 
     Each iteration solves the QP of the exact (per-step convexified) Hessian of the
@@ -88,6 +88,9 @@ def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iteration
     Args:
         use_quadprog: Solve the QP subproblems with quadprog (the fallback used when DAQP
             is missing) instead of DAQP.
+        damping: The initial Levenberg–Marquardt μ (DEFAULT 1e-3; measured on the benchmark
+            reach, also the fastest from a :class:`~vitruvian.motion.MotionLibrary` start:
+            1e-4 to 1e-6 take more iterations, their long full steps leave the tube).
     """
     strategy = _MotionStrategy(problem, tolerance, feasibility)
     qp = None if use_quadprog or not WarmStartedQP.available else \
@@ -95,4 +98,4 @@ def structured_sqp(problem: Any, x0: np.ndarray, p: np.ndarray, *, max_iteration
     return sqp(strategy, x0, p, problem._lbx, problem._ubx, qp=qp,
                settings=SQPSettings(max_iterations=max_iterations,
                                     powell=(1.0, 0.5, 0.1, 0.01), nonmonotone=4,
-                                    second_order_correction=True, damping=1e-3))
+                                    second_order_correction=True, damping=float(damping)))
