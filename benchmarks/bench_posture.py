@@ -8,10 +8,17 @@ chain (spine + right arm, other DOFs locked at neutral) and the same targets.
 The compiled rows run vitruvian.solvers.CompiledSQP (the whole SQP iteration in generated C,
 Python once per solve) on the PostureProblem's own NLP; each solution is checked with the
 problem's functions (target error, constraint violation, objective against IPOPT's on the same
-targets). Cold starts take the nearest solved posture of a start library (random postures of
-the same chain, solved once and cached) and fall back to IPOPT from neutral when the compiled
-SQP fails. Peers and vitruvian run alternately (``--rounds``): with a loaded machine, compare
-the ratios measured in the same run.
+targets). Cold solves go through the normal PostureProblem path with
+``SolverOptions(solver="compiled", start_library=StartLibrary.for_problem(problem))``: the
+compiled SQP from the library's nearest solved postures (random postures of the same chain,
+solved, refined and cached once; the build time is printed, not timed), IPOPT from neutral only
+when none converges; IPOPT from neutral runs on the same targets, alternating. Peers and
+vitruvian run alternately (``--rounds``): with a loaded machine, compare the ratios measured in
+the same run.
+
+The whole-body rows (105 DOFs, both hands, 156 self-collision sphere pairs) run the Python SQP,
+the compiled SQP called directly and a session with warm_solver=CompiledSQP alternately, each
+against IPOPT on the same frames, with wall and CPU time (``--only-whole`` runs only them).
 
 Run: make bench   (or .venv/bin/python benchmarks/bench_posture.py [--frames N])
 """
@@ -25,7 +32,6 @@ import time
 import warnings
 from pathlib import Path
 
-import casadi
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -34,7 +40,6 @@ from _machine import machine_report, markdown_table
 import vitruvian as vt
 from vitruvian import kinematics, measures
 from vitruvian import posture as P
-from vitruvian._codegen import cache_dir
 from vitruvian.solvers import CompiledSQP
 from vitruvian.solvers.library import StartLibrary
 
@@ -86,20 +91,6 @@ def bench_vitruvian(model, targets, free, *, solver="auto", tasks=None, self_col
     return times, errors, float(np.mean(discomfort)), problem, np.array(objectives)
 
 
-def bench_cold(model, targets, free, objectives=None):
-    objectives = [P.Discomfort()] if objectives is None else objectives
-    problem = P.PostureProblem(model, [P.Reach(TIP)], objectives, free=free)
-    times, errors, values = [], [], []
-    for t in targets:
-        t0 = time.perf_counter()
-        result = problem.solve(targets={TIP: t}, initial=model.neutral,
-                               options=P.SolverOptions(solver="ipopt"), allow_failure=True)
-        times.append(time.perf_counter() - t0)
-        errors.append(result.target_errors[TIP] if result.status.ok else 1.0)
-        values.append(result.objective if result.status.ok else np.inf)
-    return times, errors, np.array(values)
-
-
 def compiled_solver(problem, name, options=None):
     """The compiled SQP on ``problem``'s own NLP and bounds (compiled once, cached)."""
     return CompiledSQP(problem._nlp, problem._lbx, problem._ubx, problem._lbg, problem._ubg,
@@ -148,39 +139,61 @@ def bench_compiled_warm(problem, solver, targets, targets_of=lambda t: {TIP: t})
             "iterations": float(np.median(iterations))}
 
 
-def start_library(problem, solver, samples, seed=1):
-    """Solved random postures of the chain (reachable by construction), cached on disk."""
-    path = cache_dir() / f"vt_start_{solver.digest}_{samples}_{seed}.npz"
-    if path.exists():
-        return StartLibrary.load(path), None
-    rng = np.random.default_rng(seed)
-    xs = rng.uniform(problem._lbx, problem._ubx, size=(samples, problem.n_free))
-    p0 = problem.parameters({TIP: np.zeros(3)})
-    keys = np.array([kinematics.position(problem.model, problem.full_q(x, p0), TIP)
-                     for x in xs])
-    params = np.array([problem.parameters({TIP: k}) for k in keys])
-    ipopt = casadi.nlpsol("library_ipopt", "ipopt", problem._nlp, {
-        "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"})
-
-    def solve(x0, p):
-        solver.reset()
-        out = solver(x0, p)
-        return (out.x, out.lam_g, out.lam_x) if out.converged else None
-
-    def fallback(x0, p):
-        out = ipopt(x0=x0, p=p, lbx=problem._lbx, ubx=problem._ubx, lbg=problem._lbg,
-                    ubg=problem._ubg)
-        x = out["x"].full().ravel()
-        if not ipopt.stats()["success"] or problem._violation(x, p) > 1e-7:
-            return None
-        return np.clip(x, problem._lbx, problem._ubx), out["lam_g"].full().ravel(), \
-            out["lam_x"].full().ravel()
-
+def start_library(problem, samples, seed=1, refine=1, from_initial=True):
+    """The problem's start library (StartLibrary.for_problem: random postures of the chain,
+    reachable by construction, solved and refined once, then cached on disk). Returns the
+    library and how it was obtained, with the build time (kept out of the solve timings)."""
+    built = []
     t0 = time.perf_counter()
-    library, counts = StartLibrary.build(xs, keys, params, solve, fallback)
-    counts["seconds"] = time.perf_counter() - t0
-    library.save(path)
-    return library, counts
+    cpu0 = time.process_time()
+
+    def progress(done, total):
+        built.append(done)
+        if done == total or done % 500 == 0:
+            print(f"<!-- start library: {done}/{total} -->", flush=True)
+
+    library = StartLibrary.for_problem(problem, samples=samples, seed=seed, refine=refine,
+                                       from_initial=from_initial, progress=progress)
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - cpu0
+    how = (f"built in {seconds:.1f} s ({cpu:.1f} s CPU) from {samples} samples"
+           f"{' (each also by IPOPT from neutral)' if from_initial else ''}, {refine} "
+           f"refinement pass(es)" if built else f"loaded from the cache in {seconds:.2f} s")
+    return library, how
+
+
+def bench_cold_session(problem, library, targets):
+    """Cold solves through the normal PostureProblem path, beside IPOPT from neutral on the
+    same target (alternating, so the load hits both alike): ``session.reset()`` then
+    ``session.solve(options=SolverOptions(solver="compiled", start_library=library))``.
+    Timed: the whole solve (parameters, library look-up, SQP starts, fallback when taken,
+    the PostureResult). Returns both rows' numbers."""
+    options = P.SolverOptions(solver="compiled", start_library=library)
+    ipopt = P.SolverOptions(solver="ipopt")
+    session = problem.session()
+    session.solve(targets={TIP: targets[0]}, options=options)     # compile outside the timing
+    problem.solve(targets={TIP: targets[0]}, initial=problem.model.neutral, options=ipopt)
+    ours = {"times": [], "cpu": [], "errors": [], "objectives": [], "fallbacks": 0,
+            "ipopt_kept": 0}
+    peer = {"times": [], "cpu": [], "errors": [], "objectives": []}
+    for t in targets:
+        session.reset()
+        t0, c0 = time.perf_counter(), time.process_time()
+        result = session.solve(targets={TIP: t}, options=options, allow_failure=True)
+        ours["times"].append(time.perf_counter() - t0)
+        ours["cpu"].append(time.process_time() - c0)
+        # IPOPT ran: no library start converged, or fewer than asked (then the lower kept)
+        ours["fallbacks"] += "IPOPT from the problem's initial posture" in result.message
+        ours["ipopt_kept"] += result.solver == "ipopt"
+        t0, c0 = time.perf_counter(), time.process_time()
+        oracle = problem.solve(targets={TIP: t}, initial=problem.model.neutral, options=ipopt,
+                               allow_failure=True)
+        peer["times"].append(time.perf_counter() - t0)
+        peer["cpu"].append(time.process_time() - c0)
+        for row, res in ((ours, result), (peer, oracle)):
+            row["errors"].append(max(res.target_errors[TIP], res.max_violation)
+                                 if res.status.ok else 1.0)
+            row["objectives"].append(res.objective if res.status.ok else np.inf)
+    return ours, peer
 
 
 def bench_compiled_cold(problem, solver, library, targets, neighbours=3, best_of=1):
@@ -358,6 +371,15 @@ def bench_ikpy(model, targets, urdf, free_names):
     return times, errors
 
 
+def ratios(ours, peer):
+    """Objective ratio to IPOPT's on the same targets: median, worst, share ≤ IPOPT·(1+1e-6)."""
+    mine, theirs = np.asarray(ours["objectives"]), np.asarray(peer["objectives"])
+    ok = np.isfinite(theirs) & np.isfinite(mine)
+    ratio = mine[ok] / theirs[ok]
+    return (f"/ IPOPT's median {np.median(ratio):.6f}, worst {np.max(ratio):.6f}, "
+            f"≤ IPOPT·(1+1e-6) on {100 * np.mean(ratio <= 1 + 1e-6):.0f} %")
+
+
 def compare(ours, reference):
     """How our objectives compare with a reference solver's on the same targets."""
     ours, reference = np.asarray(ours), np.asarray(reference)
@@ -368,14 +390,139 @@ def compare(ours, reference):
             f"{100 * np.mean(ratio <= 1.01):.0f} %, worst ratio {np.max(ratio):.3f}")
 
 
+def bench_whole_body(model, frames: int, rounds: int, add, notes) -> None:
+    """Whole body (105 DOFs), both hands, self-collision (156 sphere pairs), warm along a drag:
+    the Python SQP (PostureProblem.solve's default), the compiled SQP on the problem's own NLP
+    and a session with warm_solver=CompiledSQP, alternated in the same run, each against
+    IPOPT on the same frames. Wall and CPU (thread) time per solve."""
+    both = [P.Reach(TIP), P.Reach("left_index_tip")]
+    whole = drag(max(200, frames // 5), centre=(0.42, -0.18, 1.1), radius=0.08)
+
+    def both_hands(t):
+        return {TIP: t, "left_index_tip": t * np.array([1, -1, 1])}
+
+    problem = P.PostureProblem(model, both, [P.Discomfort()], self_collision=True)
+    started = time.perf_counter()
+    solver = compiled_solver(problem, "vt_csqp")     # the session's name: one library
+    first = time.perf_counter() - started
+    started = time.perf_counter()
+    compiled_solver(problem, "vt_csqp")
+    again = time.perf_counter() - started
+    notes.append(f"whole body compiled SQP: {solver.instructions:,} instructions of generated "
+                 f"C, {'split into functions' if solver.split else 'one function'}, "
+                 f"{solver.optimisation}, Hessian '{solver.hessian}'; built in {first:.1f} s "
+                 f"(generate + compile, or load if cached before this run), again "
+                 f"{again:.1f} s (generate + load from the cache)")
+    print(f"<!-- {notes[-1]} -->", flush=True)
+
+    def compiled_run():
+        start = problem.solve(targets=both_hands(whole[0]),
+                              options=P.SolverOptions(solver="ipopt"))
+        x, lam_g, lam_x = start.q[problem.free_indices], None, None
+        out_: dict = {"times": [], "cpu": [], "errors": [], "objectives": [],
+                      "violation": [], "fallbacks": 0, "iterations": []}
+        for t in whole:
+            t0, c0 = time.perf_counter(), time.thread_time()
+            p = problem.parameters(both_hands(t))
+            out = solver(x, p, lam_g, lam_x)
+            if out.converged:
+                x, lam_g, lam_x = out.x, out.lam_g, out.lam_x
+            else:
+                out_["fallbacks"] += 1
+                result = problem.solve(targets=both_hands(t), initial=problem.full_q(x, p),
+                                       options=P.SolverOptions(solver="ipopt"),
+                                       allow_failure=True)
+                x, lam_g, lam_x = result.q[problem.free_indices], None, None
+            out_["cpu"].append(time.thread_time() - c0)
+            out_["times"].append(time.perf_counter() - t0)
+            out_["iterations"].append(out.iterations)
+            error, violation = check(problem, x, p)
+            out_["errors"].append(max(error, violation))
+            out_["violation"].append(violation)
+            out_["objectives"].append(objective_of(problem, x, p))
+        return out_
+
+    def session_run(solver_name="auto", warm_solver=None):
+        session = problem.session(warm_solver=warm_solver)
+        options = P.SolverOptions(solver=solver_name)
+        session.solve(targets=both_hands(whole[0]), options=options, allow_failure=True)
+        out_: dict = {"times": [], "cpu": [], "errors": [], "objectives": [],
+                      "violation": [], "solvers": []}
+        for t in whole:
+            t0, c0 = time.perf_counter(), time.thread_time()
+            result = session.solve(targets=both_hands(t), options=options,
+                                   allow_failure=True)
+            out_["cpu"].append(time.thread_time() - c0)
+            out_["times"].append(time.perf_counter() - t0)
+            out_["errors"].append(max(result.target_errors.values()) if result.status.ok
+                                  else 1.0)
+            out_["objectives"].append(result.objective if result.status.ok else np.inf)
+            out_["violation"].append(result.max_violation)
+            out_["solvers"].append(result.solver)
+        return out_
+
+    pooled: dict[str, dict] = {}
+    for _ in range(max(1, rounds)):              # alternate: the load hits all alike
+        for key, run in (("compiled", compiled_run),
+                         ("python", lambda: session_run()),
+                         ("session", lambda: session_run(warm_solver=CompiledSQP))):
+            res = run()
+            into = pooled.setdefault(key, {"fallbacks": []})
+            for k, value in res.items():
+                if isinstance(value, list):
+                    into.setdefault(k, []).extend(value)
+            into["fallbacks"].append(res.get("fallbacks", 0))
+    ipopt = session_run("ipopt")
+
+    def cpu(res):
+        return f"CPU median {1e3 * np.median(res['cpu']):.3f} ms"
+
+    c, py, se = pooled["compiled"], pooled["python"], pooled["session"]
+    med_c = add("vitruvian whole body, compiled SQP, called directly", (c["times"], c["errors"]),
+                f"105 DOFs, both hands, self-collision, warm; {cpu(c)}; "
+                f"{sum(c['fallbacks'])} IPOPT fallbacks; {np.median(c['iterations']):.0f} "
+                "iterations (median)")
+    med_s = add("vitruvian whole body, session warm_solver=CompiledSQP",
+                (se["times"], se["errors"]),
+                f"full PostureResult per frame; {cpu(se)}; "
+                f"{sum(s != 'compiled SQP' for s in se['solvers'])} solves not by the compiled "
+                "SQP")
+    med_p = add("vitruvian whole body, PostureProblem session (auto: Python SQP)",
+                (py["times"], py["errors"]), f"today's path; {cpu(py)}")
+    add("vitruvian whole body, IPOPT only", (ipopt["times"], ipopt["errors"]),
+        f"same frames, warm; {cpu(ipopt)}")
+    n = len(whole)
+    reference = {"objectives": ipopt["objectives"]}
+    for label, res in (("compiled SQP", c), ("session + compiled SQP", se),
+                       ("Python SQP", py)):
+        pooled_ratio = np.asarray(res["objectives"]).reshape(-1, n) / ipopt["objectives"]
+        notes.append(f"whole body, {label}: objective "
+                     + ratios({"objectives": res["objectives"][:n]}, reference)
+                     + "; largest |ratio − 1| over all rounds "
+                     + f"{np.max(np.abs(pooled_ratio - 1)):.1e}"
+                     + f"; largest constraint violation {np.max(res['violation']):.2g}")
+    notes.append(f"whole body, IPOPT: largest constraint violation "
+                 f"{np.max(ipopt['violation']):.2g}")
+    notes.append(f"whole body, same run: compiled SQP / Python SQP median = {med_c / med_p:.3f}"
+                 f" (CPU {np.median(c['cpu']) / np.median(py['cpu']):.3f}); session + "
+                 f"compiled / Python SQP = {med_s / med_p:.3f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1000)
     parser.add_argument("--rounds", type=int, default=2,
                         help="alternate vitruvian compiled and the DLS/pink peers this often")
-    parser.add_argument("--library", type=int, default=2000,
-                        help="random postures in the cold-start library")
+    parser.add_argument("--library", type=int, default=1000,
+                        help="random postures in the cold-start library (fewer build faster "
+                             "under load, e.g. 300; the build is cached per problem)")
+    parser.add_argument("--refine", type=int, default=1,
+                        help="refinement passes over the cold-start library")
+    parser.add_argument("--no-initial", action="store_true",
+                        help="build the cold-start library without the IPOPT-from-neutral "
+                             "solve per sample (about half the build time)")
     parser.add_argument("--skip-whole", action="store_true", help="skip the whole-body rows")
+    parser.add_argument("--only-whole", action="store_true", help="run the whole-body rows only")
     args = parser.parse_args()
     model = vt.Model.from_anthropometry()
     free = ["spine", "right_arm"]
@@ -396,6 +543,15 @@ def main() -> None:
                      "-" if discomfort is None else f"{discomfort:.3g}", note])
         print("| " + " | ".join(rows[-1]) + " |", flush=True)   # as measured: runs are long
         return med
+
+    if args.only_whole:
+        bench_whole_body(model, args.frames, args.rounds, add, notes)
+        print()
+        for note in notes:
+            print(f"- {note}")
+        print()
+        print(machine_report(("daqp",)))
+        return
 
     started = time.perf_counter()
     problem_d = P.PostureProblem(model, [P.Reach(TIP)], [P.Discomfort()], free=free)
@@ -463,35 +619,41 @@ def main() -> None:
         np.where(np.isin(np.arange(model.n_dof), free_idx), model.lower, model.neutral),
         np.where(np.isin(np.arange(model.n_dof), free_idx), model.upper, model.neutral),
         size=(50, model.n_dof))]
-    for label, problem, solver, objectives in (
-            ("Discomfort()", problem_d, solver_d, None),
-            ("default objectives", problem_h, solver_h, list(problem_h.objectives))):
-        library, counts = start_library(problem, solver, args.library)
-        built = "cached" if counts is None else (
-            f"built in {counts['seconds']:.1f} s: {counts['solved']} compiled, "
-            f"{counts['fallback']} IPOPT, {counts['dropped']} dropped")
-        # best of the 3 nearest converged starts: one start alone lands in a worse local
-        # optimum than IPOPT's on ~1 in 4 targets (measured), three on ≤ 1 in 25
-        cold = bench_compiled_cold(problem, solver, library, cold_targets, neighbours=8,
-                                   best_of=3)
-        t_ipopt, e_ipopt, obj_ipopt = bench_cold(model, cold_targets, free, objectives)
-        add(f"vitruvian cold, {label}: library start + compiled SQP",
-            (cold["times"], cold["errors"]),
-            f"50 random reachable targets; best of 3 nearest starts; {cold['fallbacks']} IPOPT "
-            f"fallbacks; {cold['starts']:.2f} starts tried (mean); {len(library)} postures "
-            f"({built})")
-        add(f"vitruvian cold, {label}: IPOPT from neutral", (t_ipopt, e_ipopt),
-            "50 random reachable targets (today's path)")
-        notes.append(f"cold, {label}: compiled " + compare(cold["objectives"], obj_ipopt)
+    for label, problem, solver in (("Discomfort()", problem_d, solver_d),
+                                   ("default objectives", problem_h, solver_h)):
+        library, built = start_library(problem, args.library, refine=args.refine,
+                                       from_initial=not args.no_initial)
+        notes.append(f"cold, {label}: start library of {len(library)} postures, {built}")
+        print(f"<!-- {notes[-1]} -->", flush=True)
+        ours, peer = bench_cold_session(problem, library, cold_targets)
+        k = library.neighbours
+        add(f"vitruvian cold, {label}: PostureProblem cold solve, start library + compiled "
+            "SQP", (ours["times"], ours["errors"]),
+            f"50 random reachable targets; best of the first {k} nearest starts that converge "
+            f"(≤ {3 * k} tried); "
+            f"IPOPT ran on {ours['fallbacks']} (its answer kept on {ours['ipopt_kept']}); "
+            f"objective {ratios(ours, peer)}; "
+            f"CPU median {1e3 * np.median(ours['cpu']):.2f} ms")
+        add(f"vitruvian cold, {label}: IPOPT from neutral", (peer["times"], peer["errors"]),
+            f"the same 50 targets, alternating with the row above (today's path); CPU median "
+            f"{1e3 * np.median(peer['cpu']):.2f} ms")
+        notes.append(f"cold, {label}: PostureProblem cold solve / IPOPT from neutral, "
+                     f"median time {np.median(ours['times']) / np.median(peer['times']):.3f} "
+                     f"(CPU {np.median(ours['cpu']) / np.median(peer['cpu']):.3f}); "
+                     + compare(ours["objectives"], peer["objectives"]))
+        # the library start + compiled SQP called directly (no PostureResult), same library
+        direct = bench_compiled_cold(problem, solver, library, cold_targets,
+                                     neighbours=3 * k, best_of=k)
+        add(f"vitruvian cold, {label}: library start + compiled SQP, called directly",
+            (direct["times"], direct["errors"]),
+            f"same library and targets; {direct['fallbacks']} IPOPT fallbacks; "
+            f"{direct['starts']:.2f} starts tried (mean)")
+        notes.append(f"cold, {label}: direct compiled " + compare(direct["objectives"],
+                                                                   peer["objectives"])
                      + " from neutral")
 
     if not args.skip_whole:
-        both = [P.Reach(TIP), P.Reach("left_index_tip")]
-        whole = drag(max(200, args.frames // 5), centre=(0.42, -0.18, 1.1), radius=0.08)
-        times_w, errors_w, disc_w, _, _ = bench_vitruvian(model, whole, None, tasks=both,
-                                                          self_collision=True, hands=True)
-        add("vitruvian whole body, both hands, self-collision", (times_w, errors_w),
-            "105 DOFs, warm (PostureProblem.solve, Python SQP)", disc_w)
+        bench_whole_body(model, args.frames, args.rounds, add, notes)
 
     print()
     for note in notes:

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from vitruvian.model import State
 from vitruvian.status import Status
+
+if TYPE_CHECKING:
+    from vitruvian.solvers.library import StartLibrary
 
 IPOPT_STATUS = {
     "Solve_Succeeded": Status.CONVERGED,
@@ -43,6 +46,14 @@ class SolverOptions:
             reports a main solve that IPOPT finds infeasible as INFEASIBLE at once (the
             result then holds IPOPT's last iterate, not the closest posture); other failures
             still get the closest-posture solve. For sweeps that record only the status.
+        start_library: Solved postures for cold solves
+            (:class:`vitruvian.solvers.StartLibrary`, e.g.
+            ``StartLibrary.for_problem(problem)``): a solve without a warm start and without
+            ``initial`` runs the SQP (compiled with ``solver="compiled"``) from the library's
+            nearest postures until ``neighbours`` (3) converged and keeps the one with the
+            lowest objective; IPOPT from the initial posture only when none (or fewer than
+            ``neighbours``, then the lower optimum kept) converges. The result's
+            ``message`` says which happened. Not used with ``solver="ipopt"``.
     """
 
     solver: Literal["auto", "compiled", "sqp", "ipopt"] = "auto"
@@ -55,9 +66,16 @@ class SolverOptions:
     seed: int = 0
     extra: Mapping[str, Any] = field(default_factory=dict)
     closest: bool = True
+    start_library: StartLibrary | None = None
 
     def __post_init__(self) -> None:
         from vitruvian.errors import ProblemError
+        from vitruvian.solvers.library import StartLibrary
+
+        if self.start_library is not None and not isinstance(self.start_library, StartLibrary):
+            raise ProblemError(f"start_library is a {type(self.start_library).__name__}; "
+                               f"expected a vitruvian.solvers.StartLibrary (e.g. "
+                               f"StartLibrary.for_problem(problem)) or None.")
 
         if self.solver not in ("auto", "compiled", "sqp", "ipopt"):
             raise ProblemError(f"solver {self.solver!r} is not known; expected auto, "

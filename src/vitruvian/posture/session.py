@@ -16,6 +16,20 @@ from the same start gives the same answer, bit for bit, whatever the session sol
 The numeric path depends only on the call (``initial``, ``options``), never on how many solves
 came before.
 
+Cold solves (no warm start, no ``initial``) start at the problem's initial posture with IPOPT,
+unless ``SolverOptions(start_library=...)`` gives a
+:class:`~vitruvian.solvers.library.StartLibrary` made for this problem
+(``StartLibrary.for_problem(problem)``): then the SQP (compiled with ``solver="compiled"``)
+runs from the library's nearest solved postures (nearest by target), each a cold start, until
+``neighbours`` (default 3) have converged or 3 × as many were tried, and the converged posture
+with the lowest objective is kept; IPOPT from the initial posture runs only when none
+converges, or when fewer than ``neighbours`` did (then the lower optimum of the two is kept).
+``result.message`` starts with ``"start library: "`` in the first case and ends with
+``"(start library: none of the k nearest postures converged; IPOPT from the problem's initial
+posture)"`` in the second. A library made
+for another problem (other free DOFs, constraints, parameter layout or targets) is refused with
+a :class:`~vitruvian.errors.ProblemError` naming what differs.
+
 Threads: a session is used by one thread at a time; a second thread calling :meth:`solve`
 while a solve runs gets a :class:`~vitruvian.errors.ProblemError` (never a wrong answer). Use
 one session per thread — ``problem.solve`` does that for you with a default session per thread.
@@ -23,6 +37,7 @@ one session per thread — ``problem.solve`` does that for you with a default se
 
 from __future__ import annotations
 
+import hashlib
 import threading
 import time
 from collections.abc import Mapping
@@ -38,8 +53,16 @@ from vitruvian.errors import NotConverged, ProblemError
 from vitruvian.model import State
 from vitruvian.posture.result import IPOPT_STATUS, PostureResult, SolverOptions, Status
 from vitruvian.posture.spheres import COLLISION_TOLERANCE, collisions
+from vitruvian.solvers.library import Progress, StartLibrary
+from vitruvian.tasks.kinematic import Reach
 
 __all__ = ["PostureSession", "WarmStart"]
+
+#: Entries whose solutions each refinement pass of a start library tries as starts.
+REFINE_NEIGHBOURS = 4
+#: A cold solve tries at most this many times the library's ``neighbours`` nearest starts
+#: (it stops once ``neighbours`` have converged).
+LIBRARY_TRIES = 3
 
 
 @dataclass(frozen=True)
@@ -68,6 +91,7 @@ class _Outcome:
     converged: bool
     iterations: int
     message: str
+    f: float | None = None      # the NLP objective at x, where the strategy knows it
 
 
 class _DenseSQPStrategy:
@@ -89,13 +113,15 @@ class _DenseSQPStrategy:
         self.sqp.reset()
 
     def run(self, x0: np.ndarray, p: np.ndarray, lam_g0: np.ndarray | None,
-            options: SolverOptions) -> _Outcome:
-        # The SQP uses L = f − λᵀg; sessions keep CasADi's L = f + λᵀg.
+            options: SolverOptions, lam_x0: np.ndarray | None = None) -> _Outcome:
+        # The SQP uses L = f − λᵀg; sessions keep CasADi's L = f + λᵀg. It keeps no bound
+        # multipliers (lam_x0 is not used).
         out = self.sqp.solve(x0, p, self._lbx, self._ubx,
                              lam0=-lam_g0 if lam_g0 is not None else None,
                              constraint_tolerance=options.constraint_tolerance * 0.1)
+        f = self.sqp.evaluate(out.x, p)[0] if out.converged else None
         return _Outcome(out.x, -out.lam_g, np.zeros_like(out.x), bool(out.converged),
-                        int(out.iterations), f"SQP {out.message}")
+                        int(out.iterations), f"SQP {out.message}", f)
 
 
 class _InjectedStrategy:
@@ -114,18 +140,21 @@ class _InjectedStrategy:
             reset()
 
     def run(self, x0: np.ndarray, p: np.ndarray, lam_g0: np.ndarray | None,
-            options: SolverOptions) -> _Outcome:
-        out = self.solver(x0, p, lam_g0, None)
+            options: SolverOptions, lam_x0: np.ndarray | None = None) -> _Outcome:
+        out = self.solver(x0, p, lam_g0, lam_x0)
+        f = None
         if isinstance(out, tuple):
             x, lam_g, lam_x, converged, iterations = out
         else:
             x, lam_g, lam_x = out.x, out.lam_g, getattr(out, "lam_x", None)
             converged, iterations = out.converged, out.iterations
+            f = getattr(out, "f", None)
         x = np.asarray(x, dtype=float).ravel()
         lam_g = np.zeros(self._ng) if lam_g is None else np.asarray(lam_g, dtype=float).ravel()
         lam_x = np.zeros_like(x) if lam_x is None else np.asarray(lam_x, dtype=float).ravel()
         return _Outcome(x, lam_g, lam_x, bool(converged), int(iterations),
-                        f"{self.name} {'converged' if converged else 'did not converge'}")
+                        f"{self.name} {'converged' if converged else 'did not converge'}",
+                        None if f is None else float(f))
 
 
 class PostureSession:
@@ -152,6 +181,8 @@ class PostureSession:
         self._warm_contacts: np.ndarray | None = None
         self._solvers: dict[str, Any] = {}
         self._busy = threading.Lock()
+        self._layout: dict[str, Any] | None = None
+        self._checked_library: StartLibrary | None = None
 
     # ------------------------------------------------------------------ state
     @property
@@ -168,11 +199,14 @@ class PostureSession:
         """Forget the previous solution and the solvers' memory (regularisation, active set):
         the next solve is exactly a first solve. Compiled code is kept."""
         with self._guard():
-            self._warm = None
-            self._warm_contacts = None
-            for solver in self._solvers.values():
-                if hasattr(solver, "reset"):
-                    solver.reset()
+            self._reset_unguarded()
+
+    def _reset_unguarded(self) -> None:
+        self._warm = None
+        self._warm_contacts = None
+        for solver in self._solvers.values():
+            if hasattr(solver, "reset"):
+                solver.reset()
 
     def _guard(self) -> Any:
         session = self
@@ -308,20 +342,41 @@ class PostureSession:
         message = ""
         x = x0
         # The fast SQP is for warm starts (advanced IK); cold solves go to IPOPT, which is
-        # robust far from the solution. "sqp" forces it. A given ``initial`` is a cold start
-        # for the SQP too: its remembered regularisation and active set are cleared first.
-        tried_sqp = options.solver == "sqp" or (options.solver in ("auto", "compiled") and
-                                                (warm or initial is not None))
+        # robust far from the solution, unless a start library is given: then the SQP starts
+        # from the library's nearest solved postures and IPOPT is only the fallback. "sqp"
+        # forces the SQP. A given ``initial`` is a cold start for the SQP too: its remembered
+        # regularisation and active set are cleared first.
+        library = options.start_library
+        from_library = library is not None and not warm and initial is None and \
+            options.solver != "ipopt"
+        library_note = ""
+        library_converged = 0
+        if from_library and library is not None:
+            self._check_library(library)         # before any solver is built
+        tried_sqp = from_library or options.solver == "sqp" or (
+            options.solver in ("auto", "compiled") and (warm or initial is not None))
         if tried_sqp:
             strategy = self._warm_strategy(options)
-            if initial is not None:
-                strategy.reset()
-            outcome = strategy.run(x0, p, warm_start.lam_g if warm_start is not None
-                                   else None, options)
+            if from_library and library is not None:
+                outcome, library_note, library_converged = self._from_library(
+                    strategy, library, p, options)
+            else:
+                if initial is not None:
+                    strategy.reset()
+                outcome = strategy.run(x0, p, warm_start.lam_g if warm_start is not None
+                                       else None, options)
             iterations, used, message = outcome.iterations, strategy.name, outcome.message
             if outcome.converged:
                 x, status = outcome.x, Status.CONVERGED
                 self._store(x, outcome.lam_x, outcome.lam_g)
+        # Fewer library starts converged than asked for: the library is thin here and its
+        # one optimum may be a poor one, so IPOPT from the initial posture runs as well and
+        # the lower optimum is kept.
+        candidate = None
+        if library is not None and from_library and options.solver != "sqp" and \
+                0 < library_converged < library.neighbours:
+            candidate = (x, self._warm, used, message, iterations)
+            status = Status.FAILED
         if not status.ok and (options.solver != "sqp" or not problem.has_targets):
             # After a failed SQP attempt, IPOPT starts afresh (its warm-start settings suit
             # only starts close to the solution).
@@ -343,6 +398,19 @@ class PostureSession:
                 message += f" (constraint violation {violation:.3g} above tolerance)"
             if status.ok:
                 self._store(x, out["lam_x"].full().ravel(), out["lam_g"].full().ravel())
+        if candidate is not None and library is not None:
+            x_sqp, warm_sqp, used_sqp, message_sqp, _ = candidate
+            objective = self._nlp_objective(options.compile)
+            also = (f"; fewer than {library.neighbours} converged, so IPOPT from the "
+                    f"problem's initial posture also ran")
+            if status.ok and objective(np.clip(x, problem._lbx, problem._ubx), p) < \
+                    objective(x_sqp, p):
+                message = f"{message} ({library_note}{also} and found the lower optimum)"
+            else:
+                x, status, used = x_sqp, Status.CONVERGED, used_sqp
+                message = f"{message_sqp}{also} and found no lower optimum ({message})"
+                self._warm = warm_sqp
+            library_note = ""
         if not status.ok and problem.has_targets and (options.closest or
                                                       status is not Status.INFEASIBLE):
             x_near, status, message, extra_iterations = self._closest(x0, p, options, message)
@@ -361,6 +429,8 @@ class PostureSession:
                     x, status = out["x"].full().ravel(), retry
                     message = stats["return_status"] + " (restarted from the closest posture)"
                     self._store(x, out["lam_x"].full().ravel(), out["lam_g"].full().ravel())
+        if library_note and used == "ipopt":
+            message += f" ({library_note}; IPOPT from the problem's initial posture)"
         if options.starts > 1 and status.ok:
             x, message = self._multistart(x, args, options, message)
         # IPOPT relaxes bounds by ~1e-8 internally: return a posture exactly within limits.
@@ -369,6 +439,201 @@ class PostureSession:
         # the choice depends on this call only, never on how many solves came before.
         return self._result(x, p, status, iterations, time.perf_counter() - started, used,
                             message, compile=options.compile and tried_sqp)
+
+    # ------------------------------------------------------------------ start library
+    def _from_library(self, strategy: Any, library: StartLibrary, p: np.ndarray,
+                      options: SolverOptions) -> tuple[_Outcome, str, int]:
+        """The SQP from the library's nearest solved postures, nearest first, until
+        ``library.neighbours`` have converged (at most :data:`LIBRARY_TRIES` × as many tried:
+        where the library is sparse, the nearest starts may fail); the converged one with
+        the lowest objective (the nearest such on a tie), or the last failure."""
+        key = p[:self.problem._p_sizes[0]]
+        order = library.nearest(key, LIBRARY_TRIES * library.neighbours)
+        best: tuple[float, int, _Outcome] | None = None
+        last: _Outcome | None = None
+        iterations = converged = tried = 0
+        for rank, i in enumerate(order):
+            if converged == library.neighbours:
+                break
+            tried += 1
+            # every start is a cold start: the same call gives the same answer
+            strategy.reset()
+            last = strategy.run(library.x[i], p, library.lam_g[i], options,
+                                lam_x0=library.lam_x[i])
+            iterations += last.iterations
+            if not last.converged:
+                continue
+            converged += 1
+            f = last.f if last.f is not None else \
+                float(self.problem._terms_fn(last.x, p)[0].full().sum())
+            if best is None or f < best[0]:
+                best = (f, rank, last)
+        assert last is not None
+        if best is None:
+            note = f"start library: none of the {tried} nearest postures converged"
+            return replace(last, iterations=iterations, message=note), note, 0
+        note = (f"start library: {strategy.name} from nearest posture {best[1] + 1} of "
+                f"{tried} tried ({converged} converged, the lowest objective kept)")
+        return replace(best[2], iterations=iterations, message=note), note, converged
+
+    def _check_library(self, library: StartLibrary) -> None:
+        if self._checked_library is library:
+            return
+        library.check(self.start_layout())
+        self._checked_library = library
+
+    def start_layout(self, *, digest: bool = False) -> dict[str, Any]:
+        """What a start library must share with this problem (see
+        :meth:`vitruvian.solvers.library.StartLibrary.check`).
+
+        Args:
+            digest: Also ``"digest"``: a hash of the problem's whole description (NLP,
+                bounds, fixed values, default parameters), the key of the library cache.
+        """
+        problem = self.problem
+        if self._layout is None:
+            model = problem.model
+            self._layout = {
+                "n_dof": int(model.n_dof),
+                "free": [model.dofs[int(i)].name for i in problem.free_indices],
+                "constraints": int(len(problem._lbg)),
+                "parameters": [int(s) for s in problem._p_sizes],
+                "targets": [e.key for e in problem._params.entries
+                            if e.parameter.name == "target"],
+                "key_size": int(problem._p_sizes[0])}
+        layout = dict(self._layout)
+        if digest:
+            layout["digest"] = _problem_digest(problem)
+        return layout
+
+    def solve_samples(self, *, samples: int, seed: int = 0, options: SolverOptions | None
+                      = None, progress: Progress | None = None, refine: int = 1,
+                      from_initial: bool = True
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Solve the problem at random reachable targets, for a start library (used by
+        :meth:`~vitruvian.solvers.library.StartLibrary.for_problem`).
+
+        ``samples`` postures uniform within the free DOFs' limits (seeded) give the reach
+        targets; each is solved from its own sample (a cold start, the session reset first)
+        and the converged solutions are kept; with ``from_initial`` each is also solved by
+        IPOPT from the problem's initial posture (what a cold solve without a library does)
+        and the lower optimum kept. Then ``refine`` passes re-solve every entry from its
+        nearest entries' solutions and keep a lower optimum.
+
+        Returns:
+            ``(keys, x, lam_g, lam_x)`` of the converged samples, one row each: the targets
+            (concatenated in task order) [m], free-DOF values, multipliers (CasADi sign).
+
+        Raises:
+            ProblemError: the problem has a target that is not a reach target (a posture does
+                not determine it), or no sample converged.
+        """
+        problem = self.problem
+        reaches: list[Reach] = []
+        for entry in problem._params.entries:
+            if entry.parameter.name != "target":
+                continue
+            if not isinstance(entry.task, Reach):
+                raise ProblemError(
+                    f"a start library is keyed by reach targets sampled from random postures;"
+                    f" the target of task {entry.key!r} ({type(entry.task).__name__}) is not "
+                    f"one. Build the library with StartLibrary.build instead.")
+            reaches.append(entry.task)
+        if not reaches:
+            raise ProblemError("a start library is keyed by the reach targets; this problem "
+                               "has no Reach task.")
+        options = options or SolverOptions(solver="compiled")
+        if options.start_library is not None:
+            options = replace(options, start_library=None)
+        ipopt = replace(options, solver="ipopt")
+        from vitruvian import kinematics
+
+        rng = np.random.default_rng(seed)
+        lower = np.where(np.isfinite(problem._lbx), problem._lbx, -1.0)
+        upper = np.where(np.isfinite(problem._ubx), problem._ubx, 1.0)
+        xs = rng.uniform(lower, upper, size=(samples, problem.n_free))
+        postures = np.tile(problem.full_q(problem.q_initial[problem.free_indices]),
+                           (samples, 1))
+        postures[:, problem.free_indices] = xs
+        reached = [np.asarray(kinematics.position(problem.model, postures, task.point,
+                                                  task.offset)).reshape(samples, 3)
+                   for task in reaches]
+        rows: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        parameters: list[np.ndarray] = []
+        total = samples * (1 + refine)
+        with self._guard():
+            for k in range(samples):
+                self._reset_unguarded()
+                targets = {task.task_key: reached[j][k] for j, task in enumerate(reaches)}
+                result = self._solve(targets, None, None, postures[k], options, True, None)
+                warm = self._warm if result.status.ok else None
+                if from_initial:
+                    self._reset_unguarded()
+                    other = self._solve(targets, None, None, None, ipopt, True, None)
+                    if other.status.ok and self._warm is not None and (
+                            warm is None or other.objective < result.objective):
+                        result, warm = other, self._warm
+                if warm is not None:
+                    rows.append((np.concatenate([r[k] for r in reached]),
+                                 np.clip(warm.x, problem._lbx, problem._ubx),
+                                 warm.lam_g.copy(), warm.lam_x.copy()))
+                    parameters.append(problem.parameters(
+                        targets, contacts=problem.contact_parameters(result.q)))
+                if progress is not None:
+                    progress(k + 1, total)
+            if not rows:
+                raise ProblemError(f"none of the {samples} samples of the start library "
+                                   "converged; check the problem.")
+            keys, x, lam_g, lam_x = (np.array([row[i] for row in rows]) for i in range(4))
+            for round_ in range(refine):
+                self._refine(keys, x, lam_g, lam_x, parameters, options, progress,
+                             done=samples * (1 + round_), steps=samples, total=total)
+            self._reset_unguarded()
+        return keys, x, lam_g, lam_x
+
+    def _refine(self, keys: np.ndarray, x: np.ndarray, lam_g: np.ndarray, lam_x: np.ndarray,
+                parameters: list[np.ndarray], options: SolverOptions,
+                progress: Progress | None, *, done: int, steps: int, total: int) -> None:
+        """One pass over the library: re-solve each entry from its nearest entries'
+        solutions and keep a lower optimum (in place, in entry order). A random posture
+        often lands in a poor local optimum; its neighbours' better ones spread this way."""
+        problem = self.problem
+        strategy = self._warm_strategy(options)
+        objective = self._nlp_objective(options.compile)
+        tree = StartLibrary(keys, x, lam_g, lam_x)
+        count = len(keys)
+        for i in range(count):
+            p = parameters[i]
+            best = float(objective(x[i], p))
+            for j in tree.nearest(keys[i], REFINE_NEIGHBOURS + 1):
+                if j == i:
+                    continue
+                strategy.reset()
+                out = strategy.run(x[j], p, lam_g[j], options, lam_x0=lam_x[j])
+                if not out.converged:
+                    continue
+                x_new = np.clip(out.x, problem._lbx, problem._ubx)
+                f = float(objective(x_new, p))
+                if f < best - 1e-9 * abs(best) and \
+                        problem._violation(x_new, p) <= 10 * options.constraint_tolerance:
+                    best = f
+                    x[i], lam_g[i], lam_x[i] = x_new, out.lam_g, out.lam_x
+            if progress is not None and (i + 1 == count or (i + 1) % 50 == 0):
+                # a pass counts as many steps as there were samples
+                progress(done + (i + 1) * steps // count, total)
+
+    def _nlp_objective(self, compile: bool) -> Any:
+        """The NLP objective f(x, p) (scaled, as the solvers see it), compiled once."""
+        if f"objective:{compile}" not in self._solvers:
+            with B.SYMBOLIC_LOCK:
+                from vitruvian._codegen import native_function
+
+                nlp = self.problem._nlp
+                self._solvers[f"objective:{compile}"] = native_function(casadi.Function(
+                    "vt_posture_objective", [nlp["x"], nlp["p"]], [nlp["f"]]),
+                    optimisation="-O1", enabled=compile)
+        function = self._solvers[f"objective:{compile}"]
+        return lambda x, p: float(np.asarray(function(x, p)).ravel()[0])
 
     def _multistart(self, x: np.ndarray, args: dict, options: SolverOptions,
                     message: str) -> tuple[np.ndarray, str]:
@@ -496,3 +761,23 @@ class PostureSession:
             target_errors=problem._split_errors(errors),
             max_violation=violation, iterations=iterations, wall_time=wall_time,
             solver=solver, message=message)
+
+
+def _problem_digest(problem: Any) -> str:
+    """A hash of a posture problem's description: its NLP (objective and constraints as
+    CasADi serialises them), bounds, held values, default parameters and cost names."""
+    with B.SYMBOLIC_LOCK:
+        nlp = problem._nlp
+        text = casadi.Function("vt_digest", [nlp["x"], nlp["p"]],
+                               [nlp["f"], nlp["g"]]).serialize()
+    digest = hashlib.sha256(text.encode())
+    for array in (problem._lbx, problem._ubx, problem._lbg, problem._ubg,
+                  problem.rest_values, problem.q_initial, problem.free_indices):
+        digest.update(np.ascontiguousarray(array, dtype=float).tobytes())
+    defaults = [(e.key, e.parameter.name, None if e.parameter.default is None else
+                 np.asarray(e.parameter.default, dtype=float).tolist())
+                for e in problem._params.entries]
+    digest.update(repr((defaults, sorted(problem.default_targets.items()),
+                        None if problem.look_at is None else list(problem.look_at),
+                        list(problem._cost_names), bool(problem.track_previous))).encode())
+    return digest.hexdigest()[:24]

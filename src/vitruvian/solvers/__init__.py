@@ -6,5 +6,6 @@ generated C, called once per solve; :class:`StartLibrary` keeps solved starts fo
 """
 
 from vitruvian.solvers.compiled_sqp import CompiledSQP, SQPOptions, SQPOutcome, available
+from vitruvian.solvers.library import StartLibrary
 
-__all__ = ["CompiledSQP", "SQPOptions", "SQPOutcome", "available"]
+__all__ = ["CompiledSQP", "SQPOptions", "SQPOutcome", "StartLibrary", "available"]
