@@ -208,21 +208,8 @@ class PostureSession:
             if hasattr(solver, "reset"):
                 solver.reset()
 
-    def _guard(self) -> Any:
-        session = self
-
-        class _Guard:
-            def __enter__(self) -> None:
-                if not session._busy.acquire(blocking=False):
-                    raise ProblemError(
-                        "this PostureSession is solving in another thread; a session serves "
-                        "one thread at a time: give each thread its own problem.session() "
-                        "(problem.solve does so by itself).")
-
-            def __exit__(self, *exc: Any) -> None:
-                session._busy.release()
-
-        return _Guard()
+    def _guard(self) -> _Busy:
+        return _Busy(self._busy)
 
     def _forget_ipopt(self, kinds: set[str]) -> None:
         """Drop the IPOPT solvers of these kinds (rebuilt from compiled libraries)."""
@@ -761,6 +748,25 @@ class PostureSession:
             target_errors=problem._split_errors(errors),
             max_violation=violation, iterations=iterations, wall_time=wall_time,
             solver=solver, message=message)
+
+
+class _Busy:
+    """Holds a session's busy lock for one call; a second thread gets a clear error."""
+
+    __slots__ = ("_lock",)
+
+    def __init__(self, lock: threading.Lock) -> None:
+        self._lock = lock
+
+    def __enter__(self) -> None:
+        if not self._lock.acquire(blocking=False):
+            raise ProblemError(
+                "this PostureSession is solving in another thread; a session serves one "
+                "thread at a time: give each thread its own problem.session() (problem.solve "
+                "does so by itself).")
+
+    def __exit__(self, *exc: Any) -> None:
+        self._lock.release()
 
 
 def _problem_digest(problem: Any) -> str:
