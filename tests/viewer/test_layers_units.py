@@ -23,7 +23,8 @@ from vitruvian.viewer.layers import (
     rectangles,
 )
 from vitruvian.viewer.playback import MotionPlayer, default_joint, load_motion, plot_data
-from vitruvian.workspace import Grid, ZoneVolume, gray_levels
+from vitruvian.workspace import Grid, ZoneVolume
+from vitruvian.workspace.zones import gray_levels
 
 
 @pytest.fixture(scope="module")

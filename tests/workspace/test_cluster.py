@@ -48,6 +48,22 @@ def test_zones_through_a_separate_process_cluster_equal_the_in_process_run(tmp_p
     assert sync["zones.csv"].count(b"\n") == 4 ** 3 + 1
 
 
+def test_compiled_sweep_through_a_separate_process_cluster_equals_the_in_process_run():
+    """solver="compiled": the compiled SQP in worker processes gives the in-process values
+    (a small grid where it converges at most points)."""
+    import vitruvian as vt
+
+    rec = ws.recipe(vt.Model.from_anthropometry(sex="male", percentile=50))
+    box = ((0.20, -0.65, 0.85), (0.55, -0.15, 1.35))
+    here = ws.zones(rec, None, box=box, shape=3, scheduler="sync", solver="compiled")
+    with ws.spawn_cluster(2) as address:
+        there = ws.zones(rec, None, box=box, shape=3, scheduler=address, solver="compiled")
+    assert here.reachable.sum() > 10
+    assert here.status.tobytes() == there.status.tobytes()
+    for m in ws.MEASURES:
+        assert here.values[m].tobytes() == there.values[m].tobytes()
+
+
 def test_cluster_is_stopped_when_the_block_fails():
     with pytest.raises(ZeroDivisionError), ws.spawn_cluster(1) as address:
         assert _listening(address)

@@ -8,19 +8,25 @@ import pytest
 import vitruvian as vt
 from vitruvian import workspace as ws
 from vitruvian.errors import InputError, UnknownNameError
+from vitruvian.workspace.chain import PlanarArm
 from vitruvian.workspace.envelope import (
     analytic_2r_boundary,
+    augmented_jacobian,
     boundary_gaps,
     distance_to_points,
+    limit_patches,
     planar_2r_area,
+    rank_deficiency,
+    sample_joints,
 )
+from vitruvian.workspace.grid import box_grid
 
 L1, L2, Q1, Q2U = 0.3, 0.25, (0.0, math.pi / 2), 2 * math.pi / 3
 
 
 @pytest.fixture(scope="module")
 def arm():
-    return ws.PlanarArm((L1, L2), (Q1[0], 0.0), (Q1[1], Q2U))
+    return PlanarArm((L1, L2), (Q1[0], 0.0), (Q1[1], Q2U))
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +49,7 @@ def test_planar_sampled_boundary_on_closed_form(arm_env):
 
 
 def test_planar_limit_patches_are_the_closed_form(arm, arm_env):
-    lp = ws.limit_patches(arm, envelope=arm_env)
+    lp = limit_patches(arm, envelope=arm_env)
     ana = analytic_2r_boundary(L1, L2, Q1, Q2U)
     assert distance_to_points(lp.points, ana).max() < 1e-3       # every patch point on it
     assert distance_to_points(ana, lp.points).max() < 5e-3       # and all four pieces found
@@ -52,10 +58,10 @@ def test_planar_limit_patches_are_the_closed_form(arm, arm_env):
 
 def test_augmented_jacobian_shape_and_rank():
     J = np.arange(12.0).reshape(3, 4)
-    H = ws.augmented_jacobian(J, np.zeros(4), -np.ones(4), np.ones(4))
+    H = augmented_jacobian(J, np.zeros(4), -np.ones(4), np.ones(4))
     assert H.shape == (7, 8)
     np.testing.assert_allclose(H[3:, :4], np.eye(4))
-    H = ws.augmented_jacobian(J, np.ones(4), -np.ones(4), np.ones(4))   # all at limits
+    H = augmented_jacobian(J, np.ones(4), -np.ones(4), np.ones(4))   # all at limits
     assert np.linalg.matrix_rank(H) < 7
 
 
@@ -84,7 +90,7 @@ def test_21dof_ray_boundary_is_rank_deficient(human):
     chain, _ = human
     rb = ws.ray_boundary(chain, directions=12)
     x = np.random.default_rng(3).uniform(chain.lower, chain.upper, (12, 21))
-    interior = np.array([ws.rank_deficiency(chain, v) for v in x])
+    interior = np.array([rank_deficiency(chain, v) for v in x])
     assert np.median(rb.deficiency) < 1e-3 < np.median(interior)
 
 
@@ -125,7 +131,7 @@ def test_serial_map_matches_tree_kinematics():
                           ("spine,left_arm", "seated")):
         chain = ws.chain_from_spec(model, spec, posture=posture)
         assert chain.serial is not None
-        x = ws.sample_joints(chain, 300, seed=7)
+        x = sample_joints(chain, 300, seed=7)
         np.testing.assert_allclose(chain.fk(x), chain.fk_tree(x), atol=1e-12)
         p, J = chain.jacobians(x[:20])
         np.testing.assert_allclose(p, chain.fk_tree(x[:20]), atol=1e-12)
@@ -172,11 +178,11 @@ def test_bad_input():
     with pytest.raises(InputError, match="posture"):
         ws.chain_from_spec(model, "right_arm", posture="kneeling")
     with pytest.raises(InputError, match="resolution"):
-        ws.box_grid((0, 0, 0), (1, 1, 1), resolution=0)
+        box_grid((0, 0, 0), (1, 1, 1), resolution=0)
     with pytest.raises(InputError, match="resolution"):
-        ws.box_grid((0, 0, 0), (1, 1, 1), resolution=-0.1)
+        box_grid((0, 0, 0), (1, 1, 1), resolution=-0.1)
     with pytest.raises(InputError, match="no volume"):
-        ws.box_grid((0, 0, 0), (1, 0, 1), resolution=0.1)
+        box_grid((0, 0, 0), (1, 0, 1), resolution=0.1)
     with pytest.raises(InputError, match="resolution"):
         ws.reach_envelope(ws.chain_from_spec(model, "right_arm"), resolution=0)
 

@@ -146,3 +146,70 @@ def test_sqp_backoff_must_be_a_count(rec):
         with pytest.raises(InputError, match="sqp_backoff must be a whole number"):
             ws.zones(rec, None, box=((0.3, -0.4, 1.0), (0.4, -0.3, 1.1)), shape=2,
                      scheduler="sync", sqp_backoff=bad)
+
+
+def _capture(monkeypatch, problem) -> list:
+    """Record the solver asked for and the result of each of the sweep problem's solves."""
+    results: list = []
+    original = problem.solve
+
+    def recording(*args, **kwargs):
+        result = original(*args, **kwargs)
+        results.append((kwargs["options"].solver, result))
+        return result
+
+    monkeypatch.setattr(problem, "solve", recording)
+    return results
+
+
+def test_compiled_sweep_postures_are_ipopt_optima(rec, monkeypatch):
+    """solver="compiled": every posture the compiled SQP returns is a local optimum that
+    IPOPT, started there, keeps (discomfort within 1e-6 relative, target met to 10 µm); the
+    compiled SQP did solve points, and the statuses equal the default path's here."""
+    box = ((0.20, -0.65, 0.85), (0.55, -0.15, 1.35))
+    problem = zones_module._problem(rec)
+    results = _capture(monkeypatch, problem)
+    fast = ws.zones(rec, None, box=box, shape=4, scheduler="sync", solver="compiled")
+    by_sqp = [r for _, r in results if r.solver == "compiled SQP" and r.status.ok]
+    assert len(by_sqp) >= 10, [r.solver for _, r in results]
+    monkeypatch.undo()
+    key = problem.reaches[0].key
+    options = SolverOptions(solver="ipopt", tolerance=1e-9, constraint_tolerance=1e-9)
+    for r in by_sqp:
+        assert r.target_errors[key] < 1e-5
+        check = problem.solve(targets={key: r.landmarks[rec.point]}, initial=r.state.q,
+                              options=options)
+        assert check.measures["discomfort"] == pytest.approx(r.measures["discomfort"],
+                                                             rel=1e-6)
+    default = ws.zones(rec, None, box=box, shape=4, scheduler="sync")
+    np.testing.assert_array_equal(fast.status, default.status)
+
+
+def test_sweep_settings_reach_the_chunks_and_the_manifest(rec, tmp_path, monkeypatch):
+    """With an output directory too, sqp_backoff=0 tries the SQP at every point (it once
+    fell back to the default back-off there) and solver="compiled" uses the compiled SQP;
+    the manifest records a non-default solver and keeps the default path's manifest as it
+    was (runs begun before still resume)."""
+    import json
+
+    box = ((0.20, -0.65, 0.85), (0.55, -0.15, 1.35))
+    problem = zones_module._problem(rec)
+    results = _capture(monkeypatch, problem)
+    ws.zones(rec, tmp_path / "old", box=box, shape=3, scheduler="sync", sqp_backoff=0)
+    assert {asked for asked, _ in results} == {"auto"}          # never straight to IPOPT
+    assert {r.solver for _, r in results} == {"sqp", "ipopt"}
+    manifest = json.loads((tmp_path / "old" / "manifest.json").read_text())
+    assert manifest["sqp_backoff"] == 0 and "solver" not in manifest
+    results.clear()
+    ws.zones(rec, tmp_path / "fast", box=box, shape=3, scheduler="sync", solver="compiled")
+    assert {asked for asked, _ in results} == {"compiled", "ipopt"}  # with the back-off
+    assert "compiled SQP" in {r.solver for _, r in results}
+    manifest = json.loads((tmp_path / "fast" / "manifest.json").read_text())
+    assert manifest["solver"] == "compiled"
+
+
+def test_sweep_solver_must_be_known(rec):
+    with pytest.raises(InputError, match="solver 'ipopt' is not known for a sweep; expected "
+                                         "auto or compiled"):
+        ws.zones(rec, None, box=((0.3, -0.4, 1.0), (0.4, -0.3, 1.1)), shape=2,
+                 scheduler="sync", solver="ipopt")

@@ -247,7 +247,7 @@ class ViewerApp:
         """Show the reach envelope of ``chain`` (e.g. ``"spine,right_arm"``; default the
         last chain shown, at first the first hot point's arm with the spine) as a
         translucent surface; it is rebuilt when the body or the task's posture changes."""
-        from vitruvian.workspace import parse_chain
+        from vitruvian.workspace.chain import parse_chain
 
         chain = chain or self.envelope_chain
         parse_chain(chain, self.model)                 # a bad chain fails here, by name

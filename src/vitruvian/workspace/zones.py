@@ -13,8 +13,10 @@ Work is split into chunks of z-slices; each chunk is solved independently (cold 
 problem's initial posture, then warm starts), so results do not depend on how many Dask
 workers run them.  Points outside the envelope are never solved (status 0); after the
 warm-started SQP fails, the next points go straight to IPOPT for a while (the SQP back-off of
-:func:`solve_points`).  Each finished chunk is written to ``<out>/chunks/`` at once: an interrupted
-run continues with ``resume=True``.
+:func:`solve_points`).  ``solver="compiled"`` tries the SQP compiled to C first (faster; it
+converges at more points, sometimes to another local optimum than the default path's IPOPT
+fallback, so it is not the default).  Each finished chunk is written to ``<out>/chunks/`` at
+once: an interrupted run continues with ``resume=True``.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import shutil
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -169,6 +171,11 @@ COMPILE_IPOPT_POINTS = 2000
 #: follows another branch of local minima (9 lower, 3 higher discomfort) — a warm-started
 #: sweep of a non-convex problem depends on its path; 0 restores the path before.
 SQP_BACKOFF = 2
+#: The warm-start solvers of a sweep (``zones(..., solver=...)``): ``auto`` (the Python SQP,
+#: IPOPT when it fails) or ``compiled`` (the SQP compiled to C,
+#: :class:`vitruvian.solvers.CompiledSQP`, IPOPT when it fails).
+SweepSolver = Literal["auto", "compiled"]
+SWEEP_SOLVERS: tuple[SweepSolver, ...] = ("auto", "compiled")
 
 
 def _problem(rec: ZoneRecipe, *, compiled: bool = False):
@@ -187,7 +194,8 @@ def _problem(rec: ZoneRecipe, *, compiled: bool = False):
 
 
 def solve_points(rec: ZoneRecipe, points: np.ndarray, *, compiled: bool = False,
-                 sqp_backoff: int | None = None) -> dict[str, np.ndarray]:
+                 sqp_backoff: int | None = None,
+                 solver: SweepSolver = "auto") -> dict[str, np.ndarray]:
     """Predict the posture at each point in the given order (warm starts from the previous
     converged point; the first from the initial posture).  Returns status codes and the
     measures.
@@ -210,15 +218,23 @@ def solve_points(rec: ZoneRecipe, points: np.ndarray, *, compiled: bool = False,
             its one-off compile only for large sweeps).
         sqp_backoff: Most points to send straight to IPOPT after a run of SQP failures
             (default :data:`SQP_BACKOFF`; 0 never skips the SQP).
+        solver: The warm-start SQP: ``auto`` (Python) or ``compiled`` (generated C; it
+            converges at more points, where the answer may be another local optimum than
+            IPOPT's, see docs/workspace.md; it needs a C compiler, without one the Python
+            SQP runs and the values are those of ``auto``).
+
+    Raises:
+        InputError: a negative ``sqp_backoff`` or an unknown ``solver``.
     """
     backoff = SQP_BACKOFF if sqp_backoff is None else _check_backoff(sqp_backoff)
+    solver = _check_solver(solver)
     problem = _problem(rec, compiled=compiled)
     problem.reset()          # a chunk's results depend on its points only
     key = problem.reaches[0].key
     from vitruvian.posture.result import SolverOptions
 
-    options = SolverOptions(tolerance=rec.tolerance, constraint_tolerance=rec.tolerance,
-                            closest=False)
+    options = SolverOptions(solver=solver, tolerance=rec.tolerance,
+                            constraint_tolerance=rec.tolerance, closest=False)
     direct = SolverOptions(solver="ipopt", tolerance=rec.tolerance,
                            constraint_tolerance=rec.tolerance, closest=False)
     n = len(points)
@@ -236,7 +252,7 @@ def solve_points(rec: ZoneRecipe, points: np.ndarray, *, compiled: bool = False,
                                    initial=_previous(problem, last))
         else:
             result = problem.solve(targets={key: p}, allow_failure=True, options=options)
-            if result.solver == "sqp":
+            if result.solver != "ipopt":         # either SQP converged
                 failures = 0
             elif backoff:
                 failures += 1
@@ -259,6 +275,13 @@ def _previous(problem: Any, last: Any) -> np.ndarray:
     return np.asarray(last.state.q if previous is None else previous)
 
 
+def _check_solver(value: Any) -> SweepSolver:
+    if value not in SWEEP_SOLVERS:
+        raise InputError(f"solver {value!r} is not known for a sweep; expected "
+                         f"{' or '.join(SWEEP_SOLVERS)}.")
+    return cast(SweepSolver, value)
+
+
 def _check_backoff(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
         raise InputError(f"sqp_backoff must be a whole number of points ≥ 0 (0: always try "
@@ -267,8 +290,10 @@ def _check_backoff(value: Any) -> int:
 
 
 def _chunk_job(rec: ZoneRecipe, points: np.ndarray, order: np.ndarray,
-               compiled: bool = False, sqp_backoff: int = SQP_BACKOFF) -> dict:
-    out = solve_points(rec, points[order], compiled=compiled, sqp_backoff=sqp_backoff) \
+               compiled: bool = False, sqp_backoff: int = SQP_BACKOFF,
+               solver: SweepSolver = "auto") -> dict:
+    out = solve_points(rec, points[order], compiled=compiled, sqp_backoff=sqp_backoff,
+                       solver=solver) \
         if len(order) else \
         {"status": np.zeros(0, np.int8), **{m: np.zeros(0) for m in MEASURES}}
     return {"order": order, **out}
@@ -421,7 +446,7 @@ def check_previous_run(out: str | Path | None, *, resume: bool, overwrite: bool)
 def _run_chunks(out: Path, rec: ZoneRecipe, grid: Grid, orders: list[np.ndarray],
                 manifest: dict, *, resume: bool, scheduler, workers, progress, label,
                 client=None, overwrite: bool = False,
-                sqp_backoff: int = SQP_BACKOFF) -> list[dict]:
+                sqp_backoff: int = SQP_BACKOFF, solver: SweepSolver = "auto") -> list[dict]:
     chunk_dir = out / "chunks"
     man_path = out / "manifest.json"
     text = json.dumps(manifest, sort_keys=True, indent=1)
@@ -450,11 +475,11 @@ def _run_chunks(out: Path, rec: ZoneRecipe, grid: Grid, orders: list[np.ndarray]
 
     compiled = sum(len(o) for o in orders) >= COMPILE_IPOPT_POINTS
     run_jobs = [(rec, pts[o] if len(o) else np.zeros((0, 3)), np.arange(len(o)), compiled,
-                 sqp_backoff) for o in orders]
+                 sqp_backoff, solver) for o in orders]
     from vitruvian.workspace.execution import run_tasks
 
     if scheduler not in (None, "sync") or client is not None:
-        _warm_codegen(rec, compiled=compiled)
+        _warm_codegen(rec, compiled=compiled, solver=solver)
     run_tasks(_chunk_job, run_jobs, scheduler=scheduler, workers=workers, progress=progress,
               on_result=write, label=label, skip=done, client=client,
               sizes=[len(o) for o in orders])
@@ -467,9 +492,15 @@ def _run_chunks(out: Path, rec: ZoneRecipe, grid: Grid, orders: list[np.ndarray]
     return chunks
 
 
-def _warm_codegen(rec: ZoneRecipe, *, compiled: bool = False) -> None:
-    """Compile the problem's functions once here (disk cache) before workers need them."""
+def _warm_codegen(rec: ZoneRecipe, *, compiled: bool = False,
+                  solver: SweepSolver = "auto") -> None:
+    """Compile the problem's functions once here (disk cache) before workers need them
+    (for ``solver="compiled"`` also the compiled SQP, built at its first warm solve)."""
     _problem(rec, compiled=compiled)
+    if solver == "compiled":       # one solve (of the initial posture's point) builds it
+        chain = rec.chain()
+        solve_points(rec, chain.fk(np.asarray(chain.base)[chain.indices][None]),
+                     compiled=compiled, solver=solver)
 
 
 def zone_grid(envelope, *, resolution: float | None = None, shape: Any = None,
@@ -489,7 +520,8 @@ def zones(rec: ZoneRecipe, out: str | Path | None = None, *, resolution: float |
           shape: Any = None, box: Any = None, envelope=None, normalise: str = "max",
           scheduler: str | None = "local", workers: int | None = None, resume: bool = False,
           progress: bool = False, slices_per_chunk: int = 1, client=None,
-          overwrite: bool = False, sqp_backoff: int = SQP_BACKOFF) -> ZoneVolume:
+          overwrite: bool = False, sqp_backoff: int = SQP_BACKOFF,
+          solver: SweepSolver = "auto") -> ZoneVolume:
     """Zone differentiation for a recipe (:func:`recipe`, :func:`recipe_from_task`).
 
     Args:
@@ -509,14 +541,18 @@ def zones(rec: ZoneRecipe, out: str | Path | None = None, *, resolution: float |
         slices_per_chunk: z-slices per chunk (the unit of work and of resuming).
         sqp_backoff: Points sent straight to IPOPT after SQP failures (see
             :func:`solve_points`; 0 tries the SQP at every point, the path before issue 19).
+        solver: Warm-start SQP, ``auto`` (Python) or ``compiled`` (C, faster; see
+            :func:`solve_points` and docs/workspace.md for how its zone values differ);
+            recorded in the manifest.
 
     Raises:
         InputError: resolution ≤ 0, an empty box, an unknown normalisation, a negative
-            ``sqp_backoff``.
+            ``sqp_backoff``, an unknown ``solver``.
     """
     if normalise not in ("max", "range"):
         raise InputError(f"normalise {normalise!r} is not known; expected max or range.")
     sqp_backoff = _check_backoff(sqp_backoff)
+    solver = _check_solver(solver)
     check_previous_run(out, resume=resume, overwrite=overwrite)
     if envelope is None:
         from vitruvian.workspace.library import cached_envelope
@@ -533,18 +569,21 @@ def zones(rec: ZoneRecipe, out: str | Path | None = None, *, resolution: float |
     manifest = {"kind": "zones", "recipe": rec.token(), "grid": grid.to_dict(),
                 "envelope": envelope.token, "chunks": len(orders),
                 "slices_per_chunk": slices_per_chunk, "sqp_backoff": sqp_backoff}
+    if solver != "auto":                 # manifests of the default path stay as they were
+        manifest["solver"] = solver
     if out is None:
         import tempfile
 
         with tempfile.TemporaryDirectory() as tmp:
             chunks = _run_chunks(Path(tmp), rec, grid, orders, manifest, resume=False,
                                  scheduler=scheduler, workers=workers, progress=progress,
-                                 label="zones", client=client, sqp_backoff=sqp_backoff)
+                                 label="zones", client=client, sqp_backoff=sqp_backoff,
+                                 solver=solver)
             return _assemble(grid, chunks, normalise)
     out = Path(out)
     chunks = _run_chunks(out, rec, grid, orders, manifest, resume=resume, scheduler=scheduler,
                          workers=workers, progress=progress, label="zones", client=client,
-                         overwrite=overwrite)
+                         overwrite=overwrite, sqp_backoff=sqp_backoff, solver=solver)
     zv = _assemble(grid, chunks, normalise)
     write_zones(out, zv)
     return zv
