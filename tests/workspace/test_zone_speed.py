@@ -213,3 +213,25 @@ def test_sweep_solver_must_be_known(rec):
                                          "auto or compiled"):
         ws.zones(rec, None, box=((0.3, -0.4, 1.0), (0.4, -0.3, 1.1)), shape=2,
                  scheduler="sync", solver="ipopt")
+
+
+def test_cli_solver_option_reaches_the_sweep(tmp_path):
+    """`vitruvian zones --solver compiled` runs the compiled sweep (its manifest says so);
+    an unknown solver is refused by the option's name, exit 2, nothing written."""
+    import json
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from vitruvian.cli import app
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "workspace" / "zones_coarse.yaml"
+    runner = CliRunner()
+    res = runner.invoke(app, ["zones", str(example), "--shape", "3", "--scheduler", "sync",
+                              "--no-progress", "--solver", "compiled", "-o", str(tmp_path / "z")])
+    assert res.exit_code == 0, res.output
+    assert json.loads((tmp_path / "z" / "manifest.json").read_text())["solver"] == "compiled"
+    res = runner.invoke(app, ["zones", str(example), "--shape", "3", "--solver", "fast",
+                              "-o", str(tmp_path / "bad")])
+    assert res.exit_code == 2 and "--solver 'fast'" in res.output
+    assert not (tmp_path / "bad").exists()

@@ -158,6 +158,12 @@ def zones_command(
     progress: Annotated[bool, typer.Option("--progress/--no-progress",
                                            help="Show a progress bar on stderr.")] = True,
     model_file: ModelFile = None,
+    solver: Annotated[str, typer.Option(
+        "--solver", help="auto: the Python SQP from the neighbouring node's posture, IPOPT "
+                         "where it fails (the reference results). compiled: the SQP in "
+                         "generated C first, about 1.3× faster; it keeps the optimum next to "
+                         "the neighbour's posture, so a few per cent of the nodes land on "
+                         "another local optimum than with auto.")] = "auto",
 ) -> None:
     """Zone differentiation: discomfort, effort and joint displacement over a grid.
 
@@ -175,6 +181,8 @@ def zones_command(
         raise InputError("give --resolution or --shape, not both.")
     if resume and overwrite:
         raise InputError("give --resume or --overwrite, not both.")
+    if solver not in ("auto", "compiled"):
+        raise InputError(f"--solver {solver!r} is not known; expected auto or compiled.")
     _check_resolution("--resolution", resolution, 0.005)
     if shape is not None and not 2 <= shape <= 126:
         raise InputError(f"--shape {shape} is outside the allowed range 2–126 nodes per axis.")
@@ -186,7 +194,7 @@ def zones_command(
                            f"{shlex.quote(str(output))}"):
         zv = zones(rec, output, resolution=resolution, shape=shape, normalise=normalise,
                    scheduler=scheduler, workers=workers, resume=resume, progress=progress,
-                   overwrite=overwrite)
+                   overwrite=overwrite, solver="compiled" if solver == "compiled" else "auto")
     typer.echo(f"{int(zv.reachable.sum())} of {zv.grid.size} grid points reached "
                f"(grid {'x'.join(map(str, zv.grid.shape))}, h = {zv.grid.spacing:.3f} m) -> "
                f"{output}")
