@@ -14,8 +14,9 @@ describes; a session owns what a solve leaves behind (warm starts, solver object
   resets before each point gives the same files as a sequential one). A session made with
   ``session()`` is reset with its own ``reset()``.
 
-Sessions and the thread-local default are not part of a problem's pickled state: a problem sent
-to another process arrives with no sessions.
+A problem is pickled as its description: what ``_build`` makes from it (the CasADi graph and
+functions) and the sessions are left out and rebuilt on unpickling, so a problem sent to another
+process (a Dask worker) arrives with no sessions and solves like the original.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from __future__ import annotations
 import threading
 import weakref
 from typing import Any
+
+from vitruvian import _backend
 
 __all__ = ["SessionOwner"]
 
@@ -32,6 +35,29 @@ class SessionOwner:
 
     #: Attributes that hold sessions or locks: left out of the pickled state.
     _SESSION_ATTRIBUTES: tuple[str, ...] = ("_local", "_sessions", "_sessions_lock")
+
+    _built_names: frozenset[str] = frozenset()
+
+    def _build(self) -> None:
+        raise NotImplementedError
+
+    def _build_from_description(self) -> None:
+        """Run ``_build`` (under the CasADi lock) and remember which attributes it made: they
+        are rebuilt, not pickled."""
+        before = set(self.__dict__)
+        with _backend.SYMBOLIC_LOCK:
+            self._build()
+        self._built_names = frozenset(set(self.__dict__) - before)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The problem's description: no built CasADi objects, no sessions."""
+        return {k: v for k, v in self.__dict__.items()
+                if k not in self._built_names and k not in self._SESSION_ATTRIBUTES}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._init_sessions()
+        self._build_from_description()
 
     def _init_sessions(self) -> None:
         self._local = threading.local()

@@ -89,6 +89,7 @@ def test_newton_failure_exits_1(tmp_path):
     assert "not converged" in result.stderr and "residual" in result.stderr
     summary = json.loads((tmp_path / "biceps_active_summary.json").read_text())
     assert summary["converged"] is False and summary["load_factor"] < 1.0
+    assert summary["status"] == "failed"           # the one status vocabulary (vitruvian.Status)
 
 
 def test_help_teaches_both_command_shapes():

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+import vitruvian as vt
 import vitruvian.tissue as vtt
 from vitruvian.errors import ModelError, NotConverged, ProblemError
 from vitruvian.tissue.assembly import Discretisation
@@ -118,6 +119,7 @@ def test_diverging_newton_reports_step_and_residual():
     with pytest.raises(NotConverged, match=r"load step 1 .*residual [0-9.e+-]+ N") as info:
         problem.solve_static(steps=1, options=options)
     assert info.value.result.load_factor == 0.0  # the last converged state, not a wrong answer
+    assert info.value.result.status is vt.Status.FAILED and not info.value.result.status.ok
 
 
 def test_inverted_solid_is_rejected():

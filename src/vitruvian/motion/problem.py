@@ -51,7 +51,6 @@ from typing import Any
 import casadi
 import numpy as np
 
-from vitruvian import _backend as B
 from vitruvian import measures
 from vitruvian._sessions import SessionOwner
 from vitruvian.dynamics.balance import polygon_halfplanes, support_polygon
@@ -221,10 +220,7 @@ class MotionProblem(SessionOwner):
         self.times = self.s * self.duration
         self._layout()
         self._init_sessions()
-        before = set(self.__dict__)
-        with B.SYMBOLIC_LOCK:
-            self._build()
-        self._built_names = frozenset(set(self.__dict__) - before)
+        self._build_from_description()
         # the problem's default targets and via points, validated against the tasks
         self.default_targets: dict[str, np.ndarray] = {}
         for key, value in (targets or {}).items():
@@ -260,20 +256,7 @@ class MotionProblem(SessionOwner):
                                      for k in range(len(b))), weight))
         return tuple(out)
 
-    # ------------------------------------------------------------------ pickling, sessions
-    def __getstate__(self) -> dict[str, Any]:
-        """The problem's definition; the CasADi functions are rebuilt on unpickling."""
-        return {k: v for k, v in self.__dict__.items()
-                if k not in self._built_names and k not in self._SESSION_ATTRIBUTES}
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._init_sessions()
-        before = set(self.__dict__)
-        with B.SYMBOLIC_LOCK:
-            self._build()
-        self._built_names = frozenset(set(self.__dict__) - before)
-
+    # ------------------------------------------------------------------ sessions
     _SESSION_ATTRIBUTES = (*SessionOwner._SESSION_ATTRIBUTES, "_cache_lock")
 
     def _init_sessions(self) -> None:

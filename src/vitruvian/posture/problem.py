@@ -32,7 +32,6 @@ from typing import Any
 import casadi
 import numpy as np
 
-from vitruvian import _backend as B
 from vitruvian import measures
 from vitruvian._sessions import SessionOwner
 from vitruvian.errors import ProblemError, UnknownNameError
@@ -162,25 +161,8 @@ class PostureProblem(SessionOwner):
         #: the problem, set by :meth:`standard_ik`).
         self.track_previous = False
         self._init_sessions()
-        before = set(self.__dict__)
-        with B.SYMBOLIC_LOCK:
-            self._build()
-        self._built_names = frozenset(set(self.__dict__) - before)
+        self._build_from_description()
 
-    # ------------------------------------------------------------------ pickling
-    def __getstate__(self) -> dict[str, Any]:
-        """The problem's definition; the CasADi graph is rebuilt on unpickling (so problems
-        can be sent to process pools). Sessions (warm starts) are not sent."""
-        return {k: v for k, v in self.__dict__.items()
-                if k not in self._built_names and k not in self._SESSION_ATTRIBUTES}
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._init_sessions()
-        before = set(self.__dict__)
-        with B.SYMBOLIC_LOCK:
-            self._build()
-        self._built_names = frozenset(set(self.__dict__) - before)
 
     # ------------------------------------------------------------------ construction
     @classmethod

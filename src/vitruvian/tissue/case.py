@@ -269,6 +269,7 @@ def _write(case: StressCase, problem: StressProblem, result: StressResult, out: 
     summary = output.summary(problem, result)
     summary["case"] = case.name  # type: ignore[assignment]
     summary["converged"] = converged
+    summary["status"] = result.status.value  # type: ignore[assignment]
     files["summary"] = inside_folder(out, f"{case.name}_summary.json", what="case name")
     write_text_atomic(files["summary"], json.dumps(summary, indent=2) + "\n")
     return files, summary

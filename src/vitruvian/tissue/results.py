@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from vitruvian.status import Status
 from vitruvian.tissue.stress import StressField
 
 Array = NDArray[np.float64]
@@ -27,6 +28,10 @@ class StressResult:
         steps: Accepted load or time steps.
         wall_time: [s].
         residual: Final free residual norm [N].
+        status: How the solve ended (:class:`vitruvian.Status`): ``CONVERGED`` for a result
+            returned; ``FAILED`` for the last converged state that a
+            :class:`~vitruvian.errors.NotConverged` carries (``load_factor`` < 1 says how far
+            it got).
     """
 
     displacement: Array
@@ -39,6 +44,7 @@ class StressResult:
     steps: int
     wall_time: float
     residual: float
+    status: Status = Status.CONVERGED
 
     @property
     def max_von_mises(self) -> float:

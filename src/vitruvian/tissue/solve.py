@@ -23,6 +23,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from vitruvian.errors import NotConverged, ProblemError
+from vitruvian.status import Status
 from vitruvian.tissue.assembly import Discretisation, Volumetric
 from vitruvian.tissue.boundary import FaceMotion
 from vitruvian.tissue.geometry import Muscle
@@ -307,7 +308,8 @@ class StressProblem:
                 total_iterations += failure.iterations
                 cuts += 1
                 if cuts > options.max_step_cuts:
-                    partial = self._result(u, load, total_iterations, accepted, t0, residual)
+                    partial = self._result(u, load, total_iterations, accepted, t0, residual,
+                                           status=Status.FAILED)
                     raise NotConverged(
                         f"Newton failed in load step {accepted + 1} (load factor {load:.4g} -> "
                         f"{target:.4g}): {failure.reason}; residual {failure.residual:.3e} N after "
@@ -327,7 +329,7 @@ class StressProblem:
         return self._result(u, load, total_iterations, accepted, t0, residual)
 
     def _result(self, u: Array, load: float, iterations: int, steps: int, t0: float,
-                residual: float) -> StressResult:
+                residual: float, *, status: Status = Status.CONVERGED) -> StressResult:
         disc = self.discretisation
         activation = self.activation * load
         return StressResult(
@@ -343,6 +345,7 @@ class StressProblem:
             steps=steps,
             wall_time=time.perf_counter() - t0,
             residual=residual,
+            status=status,
         )
 
     def pressures(self, displacement: Array, parametric: Array, reference: Array) -> Array | None:
@@ -434,7 +437,8 @@ class StressProblem:
                     f"Newmark step {n} (t = {t:.4g} s) failed: {failure.reason}; residual "
                     f"{failure.residual:.3e} N after {failure.iterations} iterations. Try a "
                     "smaller time_step.",
-                    result=self._result(u, s, total_iterations, n - 1, t0, residual),
+                    result=self._result(u, s, total_iterations, n - 1, t0, residual,
+                                        status=Status.FAILED),
                 ) from None
             a_new = c * u_new - b
             v = v + dt * ((1 - gamma) * a + gamma * a_new)
