@@ -243,7 +243,7 @@ class PostureSession:
         if not problem._refreshed.size:
             p = problem.parameters(targets, orientations, look_at, contacts=np.zeros(0),
                                    values=values)
-            result = self._solve_once(p, initial, options)
+            result = self._solve_once(p, initial, options, started=started)
         else:
             # Refreshed parameters (mesh contacts): solve with the clearance linearised at
             # the start, re-query the witness points and normals at the solution, and
@@ -275,17 +275,21 @@ class PostureSession:
                     break
             result = replace(result, iterations=iterations, message=result.message + (
                 f" (mesh contacts re-queried {round_ + 1}×)" if round_ else ""))
-        result = self._check_clearance(result, time.perf_counter() - started)
+        result = self._check_clearance(result, started)
         if not result.status.ok and not allow_failure:
             raise NotConverged(f"posture {result.status.value}: {result.message}", result)
         return result
 
-    def _check_clearance(self, result: PostureResult, wall_time: float) -> PostureResult:
+    def _check_clearance(self, result: PostureResult, started: float) -> PostureResult:
         """Every body sphere against every obstacle at the solution: what was moved, what
-        rests, what is still inside (never silent)."""
+        rests, what is still inside (never silent). Without obstacles the result is returned
+        as it is (its wall time, from ``started``, already covers the whole solve)."""
         problem = self.problem
         if not problem.obstacles:
-            return replace(result, wall_time=wall_time)
+            if problem._refreshed.size:
+                return replace(result, wall_time=time.perf_counter() - started)
+            return result
+        wall_time = time.perf_counter() - started
         left = collisions(problem.model, result.q, problem.spheres, problem.obstacles,
                           centres=problem.sphere_centres(result.q))
         names = tuple(problem.model.dofs[int(j)].name for j in problem.extra_indices)
@@ -303,10 +307,10 @@ class PostureSession:
     def _store(self, x: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray) -> None:
         self._warm = WarmStart(np.array(x), np.array(lam_x), np.array(lam_g))
 
-    def _solve_once(self, p: np.ndarray, initial: Any, options: SolverOptions
-                    ) -> PostureResult:
+    def _solve_once(self, p: np.ndarray, initial: Any, options: SolverOptions, *,
+                    started: float | None = None) -> PostureResult:
         problem = self.problem
-        started = time.perf_counter()
+        started = time.perf_counter() if started is None else started
         if problem.track_previous and self._warm is not None:
             p = p.copy()
             p[problem._initial_slice()] = problem.full_q(self._warm.x)
