@@ -126,11 +126,11 @@ def _reference(model, n: int = 20) -> float:
     return time.perf_counter() - started
 
 
-def _profile_rows(model, rows: list, shape: int, solver: SweepSolver) -> None:
-    """One in-process sweep with every solve recorded: per kind of solve (asked for: the SQP
-    or straight to IPOPT after SQP failures, cold or warm; done by; outcome) the points, the
-    time per point and the iterations per point."""
-    import collections
+def _sweep_setup(model, shape: int) -> tuple[Any, Any, Any, int, bool]:
+    """The zone recipe (discomfort-driven: objectives (Discomfort(),)), its envelope, the
+    zones module, the grid points inside the envelope and whether the sweep compiles IPOPT.
+    The solvers are compiled (or loaded from the disk cache) here, outside the timings, as a
+    second run would find them."""
     import importlib
 
     rec = ws.recipe(model)
@@ -140,6 +140,16 @@ def _profile_rows(model, rows: list, shape: int, solver: SweepSolver) -> None:
     n_points = int(zenv.contains(grid.points()).sum())
     compiled = n_points >= zones_module.COMPILE_IPOPT_POINTS
     zones_module._warm_codegen(rec, compiled=compiled, solver="compiled")
+    return rec, zenv, zones_module, n_points, compiled
+
+
+def _profile_rows(model, rows: list, shape: int, solver: SweepSolver) -> None:
+    """One in-process sweep with every solve recorded: per kind of solve (asked for: the SQP
+    or straight to IPOPT after SQP failures, cold or warm; done by; outcome) the points, the
+    time per point and the iterations per point."""
+    import collections
+
+    rec, zenv, zones_module, n_points, compiled = _sweep_setup(model, shape)
     problem = zones_module._problem(rec, compiled=compiled)
     kinds: dict[tuple, list[float]] = collections.defaultdict(lambda: [0, 0.0, 0])
     original = problem.solve
@@ -181,16 +191,8 @@ def _cpu() -> float:
 
 def _zone_rows(model, rows: list, repeats: int, shape: int, *, old: bool = True,
                quick: bool = False) -> None:
-    import importlib
 
-    rec = ws.recipe(model)        # discomfort-driven: objectives (Discomfort(),)
-    zenv = ws.cached_envelope(rec.chain())
-    # compile (or load from the disk cache) outside the timings, as a second run would
-    zones_module = importlib.import_module("vitruvian.workspace.zones")
-    grid = box_grid(*zenv.bounds, shape=shape)
-    n_points = int(zenv.contains(grid.points()).sum())
-    compiled = n_points >= zones_module.COMPILE_IPOPT_POINTS
-    zones_module._warm_codegen(rec, compiled=compiled, solver="compiled")
+    rec, zenv, zones_module, n_points, _ = _sweep_setup(model, shape)
     _reference(model)                 # warm-up: the reference workload is compiled
 
     def run(kind: str, workers: int | None, backoff: int | None = None,

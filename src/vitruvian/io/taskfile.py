@@ -343,16 +343,18 @@ def format_errors(err: ValidationError, where: str, *, spec_class: type[BaseMode
     return f"{where}: " + "; ".join(lines) + more
 
 
-def validate(spec_class: type[BaseModel], data: Any, where: str) -> Any:
-    """Validate a task-file object (or one block of it) against ``spec_class``.
+def validate(spec_class: type[BaseModel], data: Any, where: str, *,
+             expected: str = "a mapping of task fields (human, targets, ...)") -> Any:
+    """Validate a task-file object (or one block of it, or another file kind read with the
+    same rules, e.g. a stress case) against ``spec_class``; ``expected`` names what a
+    non-mapping should have been.
 
     Raises:
         InputError: ``data`` is not a mapping or breaks the schema (one line, see
             :func:`format_errors`).
     """
     if not isinstance(data, dict):
-        raise InputError(f"{where}: expected a mapping of task fields (human, targets, ...), got "
-                         f"{type(data).__name__}.")
+        raise InputError(f"{where}: expected {expected}, got {type(data).__name__}.")
     try:
         return spec_class.model_validate(data)
     except ValidationError as err:

@@ -23,9 +23,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from vitruvian.errors import InputError, NotConverged
+from vitruvian.errors import NotConverged
 from vitruvian.tissue.geometry import Muscle, fusiform_muscle, strap_muscle
 from vitruvian.tissue.material import MuscleMaterial
 from vitruvian.tissue.solve import (
@@ -176,15 +176,9 @@ def parse_case(data: object, *, source: str = "case") -> StressCase:
     Raises:
         InputError: naming each bad field, its value and what is allowed.
     """
-    if not isinstance(data, dict):
-        raise InputError(f"{source}: a stress case must be a mapping of fields; got "
-                         f"{type(data).__name__}.")
-    from vitruvian.io.taskfile import format_errors
+    from vitruvian.io.taskfile import validate
 
-    try:
-        return StressCase.model_validate(data)
-    except ValidationError as err:
-        raise InputError(format_errors(err, source, spec_class=StressCase, data=data)) from err
+    return validate(StressCase, data, source, expected="a stress case: a mapping of fields")
 
 
 def load_case(path: str | Path) -> StressCase:
