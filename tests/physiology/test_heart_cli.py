@@ -71,8 +71,9 @@ def test_heart_command_bad_profile_exits_2_with_one_line(tmp_path, text, message
 def test_heart_command_help_teaches_the_format():
     result = runner.invoke(app, ["heart", "--help"])
     assert result.exit_code == 0
+    shown = " ".join(result.stdout.split())      # rich wraps to the terminal's width
     for text in ("activity: cycling", "stroke_volume [mL]", "heart_rate [bpm]", "Example"):
-        assert text in result.stdout
+        assert text in shown
 
 
 def test_example_script_runs(tmp_path):

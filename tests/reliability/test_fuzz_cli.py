@@ -20,7 +20,7 @@ from hypothesis import strategies as st  # noqa: E402
 
 from .conftest import run  # noqa: E402
 
-BUDGET = 2.5        # seconds of examples per command (9 commands: ≈ 25 s in all)
+BUDGET = 2.5        # seconds of examples per command (12 commands: ≈ 30 s in all)
 
 KEYS = ["human", "free", "targets", "fixed", "initial", "measures", "obstacles", "duration",
         "time_steps", "person", "phases", "muscles", "torques", "coefficients", "joints", "fps",
@@ -59,6 +59,11 @@ COMMANDS = {
     "forces": lambda f, o: ["muscles", "forces", f, "-o", o / "a.csv"],
     "motion": lambda f, o: ["motion", f, "-o", o / "m.json", "--time-steps", "3"],
     "same-output": lambda f, o: ["posture", f, "-o", f],
+    "start-library": lambda f, o: ["start-library", f, "-o", o / "l.npz", "--samples", "2",
+                                   "--no-cache"],
+    "posture-batch": lambda f, o: ["posture-batch", f, "--targets", f, "-o", o / "p.csv"],
+    "motion-library": lambda f, o: ["motion-library", f, "-o", o / "l.json", "--points", "1",
+                                    "--time-steps", "3"],
 }
 _started: dict[str, float] = {}
 

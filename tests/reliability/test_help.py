@@ -83,3 +83,26 @@ def test_error_messages_name_real_attributes_and_counts() -> None:
     with pytest.raises(UnknownNameError) as info:
         model.dof_index("elbw")
     assert f"{model.n_dof} DOFs; see Model.dof_names" in str(info.value)
+
+
+def test_help_paragraphs_are_reflowed_once_and_examples_keep_their_lines() -> None:
+    """rich keeps a docstring's line breaks, so each paragraph's wrapped lines are joined
+    before rich wraps it to the terminal; indented examples and list items stay as written."""
+    from vitruvian.cli import _reflow
+
+    text = ("Predict the posture that meets\nthe targets.\n\nTask file example:\n\n"
+            "  human: {sex: male}\n  free: [spine]\n\n- one item\n- another item,\n"
+            "continued\n\nExample: vitruvian posture t.yaml -o\nout/r.json")
+    assert _reflow(text) == ("Predict the posture that meets the targets.\n\n"
+                             "Task file example:\n\n  human: {sex: male}\n  free: [spine]\n\n"
+                             "- one item\n- another item, continued\n\n"
+                             "Example: vitruvian posture t.yaml -o out/r.json")
+    assert _reflow(None) is None
+    # end to end: at 80 columns no line of a description is a two-word stub left by a
+    # second wrap (the posture command's docstring is wrapped at about 90 columns)
+    shown = run("posture", "--help").stdout.splitlines()
+    description = shown[:shown.index(next(s for s in shown if "Arguments" in s))]
+    stubs = [line for line, after in zip(description, description[1:], strict=False)
+             if line.strip() and len(line.strip()) < 25 and not line.startswith("   ")
+             and after.strip() and not after.startswith("   ")]
+    assert not stubs, stubs

@@ -88,3 +88,30 @@ def test_png_bytes_decode_to_the_pixels() -> None:
     rows = raw.reshape(5, 1 + 7 * 3)
     assert np.all(rows[:, 0] == 0)
     np.testing.assert_array_equal(rows[:, 1:].reshape(5, 7, 3), pixels)
+
+
+def test_write_png_replaces_the_file_whole_or_leaves_it(tmp_path, monkeypatch) -> None:
+    """A picture is renamed into place: a write that fails midway keeps the old file intact
+    and leaves no temporary file behind."""
+    from vitruvian.render import raster
+
+    path = tmp_path / "picture.png"
+    first = np.full((2, 3, 3), 7, dtype=np.uint8)
+    raster.write_png(path, first)
+    assert path.read_bytes() == render.png_bytes(first)
+
+    def interrupted(fd: int, mode: str):
+        handle = open(fd, mode)  # noqa: SIM115 - closed before the error, as a crash would
+        handle.write(b"\x89PNG half")
+        handle.close()
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(raster.os, "fdopen", interrupted)
+    try:
+        raster.write_png(path, np.zeros((4, 4, 3), dtype=np.uint8))
+    except KeyboardInterrupt:
+        pass
+    else:  # pragma: no cover - the interruption must reach the caller
+        raise AssertionError("the interrupted write did not raise")
+    assert path.read_bytes() == render.png_bytes(first)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["picture.png"]

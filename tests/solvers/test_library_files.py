@@ -50,8 +50,13 @@ def test_arrays_are_read_only_copies(rng):
 def test_files_that_are_not_libraries_are_refused(tmp_path, rng):
     garbage = tmp_path / "garbage.npz"
     garbage.write_bytes(b"not a zip archive")
-    with pytest.raises(InputError, match="cannot read a start library"):
+    with pytest.raises(InputError, match="garbage.npz: not a start library \\(not an .npz"):
         StartLibrary.load(garbage)
+    truncated = tmp_path / "truncated.npz"
+    np.savez(truncated, keys=np.zeros((2, 3)))
+    truncated.write_bytes(truncated.read_bytes()[:60] + b"PK\x05\x06" + bytes(18))
+    with pytest.raises(InputError, match="truncated.npz"):
+        StartLibrary.load(truncated)
     other = tmp_path / "other.npz"
     np.savez(other, keys=np.zeros((2, 3)), x=np.zeros((2, 4)))
     with pytest.raises(InputError, match="not a start library \\(no 'lam_g' array\\)"):

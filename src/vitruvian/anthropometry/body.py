@@ -13,9 +13,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
+from functools import cache
 from typing import Any, Literal
-
-from scipy.special import ndtri  # Φ⁻¹, the function scipy.stats.norm.ppf calls (0.6 s less import)
 
 from vitruvian.anthropometry.tables import (
     ANSUR_PERCENTILES,
@@ -26,7 +25,18 @@ from vitruvian.errors import ModelError
 
 Sex = Literal["male", "female"]
 SEXES: tuple[str, ...] = ("male", "female")
-_Z95 = float(ndtri(0.95))
+
+
+@cache
+def _normal_quantile(p: float) -> float:
+    """Φ⁻¹(p) of the standard normal distribution: scipy.special.ndtri, the function
+    scipy.stats.norm.ppf calls, imported at the first percentile (scipy.special takes 0.3 s
+    to import; ``import vitruvian``, every CLI call and every Dask worker skip it until a
+    percentile is needed)."""
+    from scipy.special import ndtri
+
+    return float(ndtri(p))
+
 # Segments whose length can be given as a measurement (de Leva 1996 segment names); "trunk" is
 # accepted by from_measurements and split over the three trunk pieces in de Leva's proportions.
 # "shoulder_width" is the distance between the two glenohumeral joint centres.
@@ -79,10 +89,11 @@ def percentile_value(sex: str, measure: str, percentile: float) -> float:
     if measure not in table:
         raise ModelError(f"measure {measure!r} is not tabulated; expected one of {sorted(table)}.")
     p5, p50, p95 = table[measure]
-    z = float(ndtri(_check_percentile(percentile) / 100.0))
+    z = _normal_quantile(_check_percentile(percentile) / 100.0)
+    z95 = _normal_quantile(0.95)
     if z <= 0.0:
-        return p50 + (p50 - p5) * z / _Z95
-    return p50 + (p95 - p50) * z / _Z95
+        return p50 + (p50 - p5) * z / z95
+    return p50 + (p95 - p50) * z / z95
 
 
 @dataclass(frozen=True)

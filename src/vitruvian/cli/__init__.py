@@ -24,7 +24,7 @@ except ImportError as err:  # pragma: no cover - exercised only without the extr
 # Modules under vitruvian.cli, each with register(app: typer.Typer).
 COMMAND_MODULES = ["model_commands", "export", "posture", "heart", "stress", "muscles",
                    "skin_commands", "serve", "workspace", "motion", "mocap", "assess", "validate",
-                   "study"]
+                   "study", "libraries"]
 
 
 # An opening bracket that rich would read as the start of a markup tag ("[m]", "[kg]",
@@ -37,6 +37,27 @@ def _escape_markup(text: str | None) -> str | None:
     return None if text is None else _MARKUP_OPEN.sub(r"\\[", text)
 
 
+_LIST_ITEM = re.compile(r"^(?:[-*•]|\d+[.)])\s")
+
+
+def _reflow(text: str | None) -> str | None:
+    """Help text with each paragraph's wrapped lines joined, so that rich wraps it to the
+    terminal once (rich keeps a docstring's line breaks: at 80 columns every line of a text
+    wrapped at 90 would break twice). Indented lines (examples, file excerpts) and list items
+    keep their own lines; blank lines still separate paragraphs."""
+    if text is None:
+        return None
+    out: list[str] = []
+    for line in text.splitlines():
+        joinable = bool(line.strip()) and not line[:1].isspace() and not _LIST_ITEM.match(line)
+        previous = out[-1] if out else ""
+        if joinable and previous.strip() and not previous[:1].isspace():
+            out[-1] = f"{previous.rstrip()} {line.strip()}"
+        else:
+            out.append(line.rstrip())
+    return "\n".join(out)
+
+
 def _literal_help(command: Any) -> None:
     """Escape the help of ``command``, its options and its sub-commands once, so that units
     in brackets survive rich's markup (``Explicit stature [m]`` would print as
@@ -44,7 +65,7 @@ def _literal_help(command: Any) -> None:
     if getattr(command, "_vitruvian_literal", False):
         return
     command._vitruvian_literal = True
-    command.help = _escape_markup(command.help)
+    command.help = _escape_markup(_reflow(command.help))
     command.epilog = _escape_markup(command.epilog)
     if command.short_help:
         command.short_help = _escape_markup(command.short_help)

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from vitruvian.cli.options import TaskMass, TaskModelFile, TaskPercentile, TaskSex, TaskStature
 from vitruvian.errors import NotConverged
+
+if TYPE_CHECKING:
+    from vitruvian.motion import MotionLibrary, MotionProblem
 
 
 def motion_command(
@@ -21,6 +24,13 @@ def motion_command(
                                                                 "the path to a PNG.")] = None,
     time_steps: Annotated[int | None, typer.Option(
         help="Override the task's time_steps (2–2000).")] = None,
+    library: Annotated[Path | None, typer.Option(
+        "--library", show_default=False,
+        help="Motion library (JSON) from 'vitruvian motion-library TASK -o LIB': the motion "
+             "starts from its nearest solved motion instead of the IK track of the path "
+             "(a better local optimum in fewer SQP iterations). It must be built for this "
+             "task's layout (free DOFs, time steps, control points, measures, initial "
+             "posture); another body or target is fine.")] = None,
     sex: TaskSex = None,
     percentile: TaskPercentile = None,
     stature: TaskStature = None,
@@ -37,9 +47,19 @@ def motion_command(
     options (--sex, --percentile, --stature, --mass, --model) override the task's human; the
     motion file records the body ("model").
 
+    Fast path, for many motions of one task from scripts: --library LIB (built once with
+    'vitruvian motion-library') starts the SQP from the library's nearest solved motion; the
+    motion file's "message" says so. A library of another layout or an unreadable file
+    exits 2 naming the difference or the file.
+
     Example: vitruvian motion examples/motion/reach_21dof.yaml -o out/m.json --plot out/m.png
+
+    Example: vitruvian motion reach.yaml -o out/m.json --library out/reach_motions.json
     """
     import contextlib
+    import dataclasses
+
+    import numpy as np
 
     from vitruvian.cli.options import override_human
     from vitruvian.io.atomic import atomic_path, check_outputs
@@ -54,11 +74,21 @@ def motion_command(
                           model_file=model_file)
     loaded = parse_motion_task(data, where=f"task file {str(task)!r}", base=task.parent,
                                model=body)
-    inputs = (task, resolve_path(loaded.spec.initial, task.parent), model_file)
+    inputs = (task, resolve_path(loaded.spec.initial, task.parent), model_file, library)
     check_outputs({"-o": output, "--bvh": bvh, "--plot": plot},
                   inputs=tuple(p for p in inputs if p))
     problem = loaded.problem
-    result = problem.solve(allow_failure=True)
+    start = None if library is None else load_motion_library(library, problem)
+    result = problem.solve(initial_guess=start, allow_failure=True)
+    if start is not None:
+        nearest = start.nearest(problem.library_parameters())
+        targets = loaded.spec.target_positions
+        away = max((float(np.linalg.norm(np.asarray(v) - np.asarray(targets[k])))
+                    for k, v in nearest.targets.items() if k in targets), default=0.0)
+        result = dataclasses.replace(result, message=(
+            f"{result.message} (started from the nearest of the {len(start)} motion"
+            f"{'' if len(start) == 1 else 's'} of the motion library {str(library)!r}, its "
+            f"target {away * 1000:.1f} mm away)"))
     with contextlib.ExitStack() as stack:     # all the files, or none
         if bvh is not None:
             from vitruvian.io.bvh import write_bvh
@@ -79,10 +109,36 @@ def motion_command(
                f"{result.duration:g} s, {result.iterations} iterations, "
                f"{result.wall_time * 1000:.0f} ms; worst path error {worst * 1000:.3f} mm; "
                f"peak torque {peak:.1f} N·m")
+    if start is not None:
+        typer.echo(f"solved by the SQP: {result.message}")
     written = [str(output)] + [str(p) for p in (bvh, plot) if p is not None]
     typer.echo("wrote " + ", ".join(written))
     if not result.status.ok:
         raise NotConverged(problem.failure_text(result), result)
+
+
+def load_motion_library(path: Path, problem: MotionProblem) -> MotionLibrary:
+    """The motion library in ``path``, checked against ``problem``'s layout.
+
+    Raises:
+        InputError: the file is missing or not a motion library (naming the file), or it was
+            built for another layout (naming the file and the first field that differs).
+    """
+    from vitruvian.errors import InputError, ProblemError
+    from vitruvian.motion import MotionLibrary
+
+    build = "build one with 'vitruvian motion-library TASK -o LIB'"
+    if not path.is_file():
+        raise InputError(f"--library {str(path)!r} is not a file; {build}.")
+    try:
+        return MotionLibrary.load(problem, path)
+    except InputError as err:
+        raise InputError(f"--library: {err} ({build})") from err
+    except ProblemError as err:
+        # the library's own message names the field; the fix here is a CLI command
+        text = str(err).split(": ", 1)[-1].split("; build one for this problem", 1)[0]
+        raise InputError(f"--library {str(path)!r} was built for another motion layout: "
+                         f"{text}; {build} for this task.") from err
 
 
 def register(app: typer.Typer) -> None:

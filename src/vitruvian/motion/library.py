@@ -196,15 +196,25 @@ class MotionLibrary:
         if not isinstance(data, dict) or data.get("format") != FORMAT:
             raise InputError(f"{str(path)!r} is not a motion library (expected \"format\": "
                              f"{FORMAT!r}); write one with MotionLibrary.save.")
-        if data["signature"] != _jsonable(_signature(problem)):
+        missing = [key for key in ("signature", "entries") if key not in data]
+        if missing:
+            raise InputError(f"motion library {str(path)!r} has no {' or '.join(missing)!r} "
+                             f"field; write one with MotionLibrary.save.")
+        difference = _difference(data["signature"], _jsonable(_signature(problem)),
+                                 problem.model.dof_names)
+        if difference:
             raise ProblemError(f"the motion library {str(path)!r} was built for another "
-                               f"motion problem (its free DOFs, control points, time steps "
-                               f"or task parameters differ); build one for this problem.")
-        entries = [LibraryEntry(targets={k: np.array(v, dtype=float)
-                                         for k, v in e["targets"].items()},
-                                parameters=np.array(e["parameters"], dtype=float),
-                                x=np.array(e["x"], dtype=float), objective=float(e["objective"]))
-                   for e in data["entries"]]
+                               f"motion problem: {difference}; build one for this problem.")
+        try:
+            entries = [LibraryEntry(targets={k: np.array(v, dtype=float)
+                                             for k, v in e["targets"].items()},
+                                    parameters=np.array(e["parameters"], dtype=float),
+                                    x=np.array(e["x"], dtype=float),
+                                    objective=float(e["objective"]))
+                       for e in data["entries"]]
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise InputError(f"motion library {str(path)!r}: an entry is malformed ({err!r}); "
+                             f"each needs targets, parameters, x and objective.") from err
         return cls(problem, entries, float(data.get("build_time", 0.0)))
 
     def nearest(self, parameters: np.ndarray) -> LibraryEntry:
@@ -216,11 +226,12 @@ class MotionLibrary:
     def check(self, problem: Any) -> None:
         """Raise :class:`ProblemError` unless the library was built for a problem of this
         layout (same model size, free DOFs, control points, time steps and parameters)."""
-        if _signature(problem) != self._signature:
-            raise ProblemError("this MotionLibrary was built for another motion problem (its "
-                               "free DOFs, control points, time steps or task parameters "
-                               "differ); build one for this problem with "
-                               "MotionLibrary.build(problem, targets).")
+        difference = _difference(_jsonable(self._signature), _jsonable(_signature(problem)),
+                                 problem.model.dof_names)
+        if difference:
+            raise ProblemError(f"this MotionLibrary was built for another motion problem: "
+                               f"{difference}; build one for this problem with "
+                               f"MotionLibrary.build(problem, targets).")
 
 
 def _jsonable(value: Any) -> Any:
@@ -234,3 +245,32 @@ def _signature(problem: Any) -> tuple[Any, ...]:
     return (problem.model.n_dof, tuple(int(i) for i in problem.free_indices),
             problem.n_rows, problem.time_steps, int(problem._n_given),
             tuple(problem._term_names), tuple(float(v) for v in problem.q_initial))
+
+
+#: What each entry of a signature is, for messages.
+_SIGNATURE_FIELDS = ("model DOF count", "free DOFs", "control-point rows", "time steps",
+                     "task parameter count", "objective terms", "initial posture")
+
+
+def _difference(saved: Any, mine: Any, dof_names: Any = ()) -> str:
+    """The first field in which a (JSON-shaped) signature differs from ``mine``, in words
+    ("time steps: library 9, problem 11"); "" when they are equal. Free DOFs are named by
+    ``dof_names`` (the problem model's)."""
+    if saved == mine:
+        return ""
+    if not isinstance(saved, list) or len(saved) != len(_SIGNATURE_FIELDS):
+        return "its signature is not one this version writes"
+    for name, theirs, ours in zip(_SIGNATURE_FIELDS, saved, mine, strict=True):
+        if theirs == ours:
+            continue
+        if isinstance(theirs, list) and isinstance(ours, list):
+            if len(theirs) != len(ours):
+                return f"{name}: library {len(theirs)}, problem {len(ours)}"
+            first = next(k for k, (a, b) in enumerate(zip(theirs, ours, strict=True)) if a != b)
+            a, b = theirs[first], ours[first]
+            if name == "free DOFs":
+                a, b = (dof_names[i] if isinstance(i, int) and 0 <= i < len(dof_names) else i
+                        for i in (a, b))
+            return f"{name}: item {first + 1} is {a!r} in the library, {b!r} in the problem"
+        return f"{name}: library {theirs!r}, problem {ours!r}"
+    return "its signature differs"

@@ -10,7 +10,10 @@ grid is ray-cast analytically and receives a soft contact shadow. Styles: ``soli
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import tempfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -209,10 +212,22 @@ class Picture:
 
 def write_png(path: str | Path, pixels: np.ndarray) -> Path:
     """Write an (h, w, 3|4) uint8 array as PNG (zlib only, no imaging library); parent
-    folders are created."""
+    folders are created. The file appears whole or not at all: it is written beside ``path``
+    and renamed over it (an interrupted write never leaves half a picture)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(png_bytes(pixels))
+    data = png_bytes(pixels)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
+                                         dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+        raise
     return path
 
 

@@ -191,6 +191,9 @@ class StartLibrary:
         Raises:
             InputError: the file is not a start library.
         """
+        if Path(path).is_file() and not zipfile.is_zipfile(path):
+            raise InputError(f"{path}: not a start library (not an .npz archive); write one "
+                             f"with StartLibrary.save.")
         try:
             with np.load(Path(path), allow_pickle=False) as data:
                 missing = [name for name in _ARRAYS if name not in data.files]
