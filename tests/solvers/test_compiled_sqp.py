@@ -181,3 +181,38 @@ def test_two_processes_compiling_at_once_share_one_library(tmp_path):
     np.testing.assert_allclose(results[0]["x"], results[1]["x"], atol=0)
     folder = Path(results[0]["library"]).parent
     assert not list(folder.glob("*.tmp")) and len(list(folder.glob("*.so"))) == 1
+
+
+def test_a_saddle_point_is_not_reported_as_converged():
+    """f = x² − y² on [−1, 1]²: from (0.5, 0) the gradient in y vanishes all the way, so an SQP
+    that only checks its step stops at the saddle (0, 0) with f = 0 (its Hessian is shifted to
+    be convex). The second-order test refuses it; from (0.5, 0.1) the SQP finds the minimum on
+    the bound, y = 1, f = −1 (closed form; y held by its bound multiplier 2)."""
+    x = casadi.SX.sym("x", 2)
+    nlp = {"x": x, "f": x[0] ** 2 - x[1] ** 2}
+    solver = CompiledSQP(nlp, -1.0, 1.0, [], [], name="vt_test_saddle")
+    saddle = solver([0.5, 0.0])
+    assert not saddle.converged
+    assert "not a minimum" in saddle.message
+    np.testing.assert_allclose(saddle.x, [0.0, 0.0], atol=1e-9)
+    solver.reset()
+    found = solver([0.5, 0.1])
+    assert found.converged, found.message
+    np.testing.assert_allclose(found.x, [0.0, 1.0], atol=1e-9)
+    assert found.f == pytest.approx(-1.0, abs=1e-12)
+    assert found.lam_x[1] == pytest.approx(2.0, abs=1e-9)   # ∇f + λ_x = 0: the upper bound
+
+
+def test_a_joint_on_the_flat_maximum_of_its_penalty_is_not_a_minimum():
+    """A joint held on the flat maximum of a steep penalty: f = −1e8·x₀² + (x₁ − 0.5)², x₀ ∈
+    [0, 1], x₁ ∈ [−1, 1], started at x₀ = 0. The gradient in x₀ is 0 and its curvature −2e8,
+    so x = (0, 0.5) is stationary but a maximum along x₀; the minimum is x₀ = 1 (f = −1e8).
+    The SQP stops at (0, 0.5) and says it is not a minimum (IPOPT then takes over in a
+    posture solve)."""
+    x = casadi.SX.sym("x", 2)
+    nlp = {"x": x, "f": -1e8 * x[0] ** 2 + (x[1] - 0.5) ** 2}
+    solver = CompiledSQP(nlp, [0.0, -1.0], [1.0, 1.0], [], [], name="vt_test_flat_max")
+    out = solver([0.0, 0.0])
+    assert not out.converged
+    assert "not a minimum" in out.message
+    np.testing.assert_allclose(out.x, [0.0, 0.5], atol=1e-8)

@@ -21,11 +21,12 @@ STATUS_TEXT = {
     4: "Hessian regularisation failed",
     5: "evaluation returned NaN or an error",
     6: "out of memory",
+    7: "stationary, but not a minimum (negative curvature left on the free DOFs)",
 }
 
 #: Layout of the settings vector passed to the solve.
 SETTINGS = ("max_iterations", "step_tolerance", "constraint_tolerance", "accept_step",
-            "qp_primal_tolerance", "min_step_length", "screen_radius")
+            "qp_primal_tolerance", "min_step_length", "screen_radius", "kkt_tolerance")
 
 #: The QP screens its inequality rows (and ``SQPOptions(hessian="auto")`` leaves their
 #: curvature out) when there are at least this many.
@@ -162,6 +163,53 @@ static int vt_finite(const double* v, int n) {
 
 /* One QP: min 1/2 d'G d + grad'd, lo <= d <= up (n), blo <= A d <= bup (m rows of A).
    sense: warm start in, active set out. Returns the DAQP exit flag. */
+/* Second-order test at a stationary point reached with a shifted Hessian: the Hessian of the
+   Lagrangian H must be positive definite on the directions the active constraints leave free
+   (Nocedal & Wright 2006, Thm. 12.6). Coordinates held at a bound by a multiplier larger than
+   tol (scaled) are removed; the equality rows and the inequality rows held at a bound by such
+   a multiplier enter as r * A'A with r raised until H + r A'A factors (the augmented
+   Lagrangian form of the test). W, Lw: n x n scratch; AtA: n x n, overwritten. 1 if it
+   holds. */
+static int vt_second_order(int n, int m, const double* H, const double* At, const int* eq,
+                           const double* x, const double* lbx, const double* ubx,
+                           const double* lam_x, const double* lam_g, const double* g,
+                           const double* lbg, const double* ubg, double sf, double tol,
+                           double con_tol, double scale, double* W, double* Lw, double* AtA,
+                           int* first) {
+  int i, j, k;
+  double amax = 0.0;
+  memset(AtA, 0, sizeof(double) * n * n);
+  for (i = 0; i < m; ++i) {
+    int active = eq[i] || ((fabs(g[i] - lbg[i]) <= con_tol || fabs(ubg[i] - g[i]) <= con_tol)
+                           && fabs(lam_g[i]) * sf > tol);
+    if (!active) continue;
+    const double* row = At + i * n;
+    for (j = 0; j < n; ++j) {
+      if (row[j] == 0.0) continue;
+      for (k = 0; k < n; ++k) AtA[j * n + k] += row[j] * row[k];
+    }
+  }
+  for (j = 0; j < n; ++j) if (AtA[j * n + j] > amax) amax = AtA[j * n + j];
+  for (int tries = 0; tries < 8; ++tries) {
+    double r = tries == 0 || amax <= 0.0 ? 0.0 : 1e-3 * scale / amax * pow(10.0, tries - 1);
+    if (tries > 0 && amax <= 0.0) break;
+    for (j = 0; j < n; ++j) {
+      double span = 1e-9 * (1.0 + fabs(x[j]));
+      int held = (x[j] - lbx[j] <= span || ubx[j] - x[j] <= span) && fabs(lam_x[j]) * sf > tol;
+      for (k = 0; k < n; ++k) {
+        W[j * n + k] = held ? (j == k ? 1.0 : 0.0) : H[j * n + k] + r * AtA[j * n + k];
+      }
+    }
+    for (j = 0; j < n; ++j) {          /* a held coordinate is decoupled in its column too */
+      double span = 1e-9 * (1.0 + fabs(x[j]));
+      int held = (x[j] - lbx[j] <= span || ubx[j] - x[j] <= span) && fabs(lam_x[j]) * sf > tol;
+      if (held) for (k = 0; k < n; ++k) if (k != j) W[k * n + j] = 0.0;
+    }
+    if (!vt_cholesky(W, Lw, n, 1e-14 * scale, first)) return 1;
+  }
+  return 0;
+}
+
 static int vt_qp(int n, int m, double* G, double* grad, double* A, double* blo, double* bup,
                  int* sense, int* cold, double* d, double* lam, double tol, int* iterations) {
   DAQPProblem qp;
@@ -303,10 +351,12 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
   const int max_iter = (int) settings[0];
   const double step_tol = settings[1], con_tol = settings[2], accept_step = settings[3];
   const double qp_tol = settings[4], min_t = settings[5], radius = settings[6];
+  const double kkt_tol = settings[7];
   casadi_int a1, r1, i1, w1, a2, r2, i2, w2;
   vt_work ev, fg;
   int status = 1, it = 0, qp_iterations = 0, ls_steps = 0, i, j, k;
   double f = 0.0, nu = 1.0, rho = memory[0], shift = 0.0, viol = 0.0, kkt = 0.0;
+  double objective_scale = 1.0, stationarity = 0.0;
   /* one block of doubles for everything */
   size_t nd = (size_t) (7 * n + 3 * (n + m) + 4 * m + 4 * n * n + 2 * m * n + 8);
   double* block = (double*) calloc(nd, sizeof(double));
@@ -477,10 +527,35 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
     viol = vt_violation(g, lbg, ubg, m, &l1);
     double step = 0.0;
     for (j = 0; j < n; ++j) if (fabs(d[j]) > step) step = fabs(d[j]);
-    if (step <= step_tol && viol <= con_tol) {
+    /* stationarity at x with the QP's multipliers, |grad f + A'lam_g + lam_x| (equal to the
+       unshifted part of the QP's curvature times d), scaled as IPOPT scales its objective
+       (gradient-based, at the start: Wachter & Biegler 2006). A small step alone
+       is not enough: where the Hessian had to be shifted far (the negative curvature of a
+       joint-limit penalty at a joint held on its limit), steps are small long before x is
+       stationary. */
+    if (it == 1) {
+      double largest = 0.0;
+      for (j = 0; j < n; ++j) if (fabs(grad[j]) > largest) largest = fabs(grad[j]);
+      objective_scale = largest > 100.0 ? 100.0 / largest : 1.0;
+    }
+    stationarity = 0.0;
+    for (j = 0; j < n; ++j) {
+      double r = grad[j] + lx_new[j];
+      for (i = 0; i < m; ++i) r += At[i * n + j] * lg_new[i];
+      if (fabs(r) > stationarity) stationarity = fabs(r);
+    }
+    stationarity *= objective_scale;
+    int stationary = stationarity <= kkt_tol;
+    /* a shifted Hessian can make the iteration stop at a saddle point or on a joint held at
+       the flat maximum of its limit penalty: there, check the second-order condition */
+    int minimum = 1;
+    if (stationary && shift > 0.0 && viol <= con_tol)
+      minimum = vt_second_order(n, m, H, At, eq, x, lbx, ubx, lx_new, lg_new, g, lbg, ubg,
+                                objective_scale, kkt_tol, con_tol, scale, G, L, JtJ, first);
+    if (step <= step_tol && viol <= con_tol && stationary) {
       memcpy(lam_g, lg_new, sizeof(double) * m);
       memcpy(lam_x, lx_new, sizeof(double) * n);
-      status = 0; break;
+      status = minimum ? 0 : 7; break;
     }
     /* l1 merit line search; the penalty stays above the multipliers */
     double lmax = 0.0;
@@ -510,10 +585,10 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
       /* a step this small that no fraction of lowers the merit: the merit is flat to
          rounding (e.g. a start at another solver's solution without its multipliers);
          x is the solution to within the step, as the full-step test below accepts */
-      if (step <= accept_step && viol <= con_tol) {
+      if (step <= accept_step && viol <= con_tol && stationary) {
         memcpy(lam_g, lg_new, sizeof(double) * m);
         memcpy(lam_x, lx_new, sizeof(double) * n);
-        status = 0; break;
+        status = minimum ? 0 : 7; break;
       }
       status = 3; break;
     }
@@ -522,7 +597,9 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
     for (j = 0; j < n; ++j) lam_x[j] += t * (lx_new[j] - lam_x[j]);
     f = f_t; viol = viol_t;
     /* a full step this small leaves an error of its square (quadratic convergence) */
-    if (t == 1.0 && step <= accept_step && viol_t <= con_tol) { status = 0; break; }
+    if (t == 1.0 && step <= accept_step && viol_t <= con_tol && stationary) {
+      status = minimum ? 0 : 7; break;
+    }
   }
   if (it > max_iter) it = max_iter;
   /* KKT residual of the QP multipliers at the last linearisation: |grad + A'lam_g + lam_x| */

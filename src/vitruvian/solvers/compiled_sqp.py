@@ -82,6 +82,11 @@ class SQPOptions:
             from the rows within this step size [x units, ∞-norm] of a bound (plus the
             equalities and the last active set); rows the step violates join and the QP is
             solved again, so the QP's solution is the full QP's. 0 keeps every row.
+        kkt_tolerance: Converged only when x with the QP's multipliers is stationary to this,
+            ``|∇f + Jᵀλ_g + λ_x|∞`` with the objective scaled as IPOPT scales it
+            (``min(1, 100 / |∇f(x₀)|∞)``; Wächter & Biegler 2006): a small step alone is
+            not enough where the Hessian had to be shifted far (steps then shrink long before
+            x is stationary).
         optimisation: Compiler flag of the generated functions; ``"auto"`` picks -O2, -O1
             or -O0 by their size, and :data:`SPLIT_LEVEL` for an evaluation split into
             functions (see :data:`SPLIT_INSTRUCTIONS`).
@@ -96,13 +101,14 @@ class SQPOptions:
     hessian: Literal["full", "equality", "auto"] = "auto"
     optimisation: str = "auto"
     screen_radius: float = 0.03
+    kkt_tolerance: float = 1e-6
 
     def __post_init__(self) -> None:
         if self.max_iterations < 1:
             raise ProblemError(f"SQPOptions.max_iterations is {self.max_iterations}; expected "
                                "a positive number of iterations, e.g. 30.")
         for field in ("step_tolerance", "constraint_tolerance", "accept_step",
-                      "qp_primal_tolerance", "min_step_length"):
+                      "qp_primal_tolerance", "min_step_length", "kkt_tolerance"):
             value = getattr(self, field)
             if not value > 0:
                 raise ProblemError(f"SQPOptions.{field} is {value}; expected a positive "
