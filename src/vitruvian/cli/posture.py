@@ -167,9 +167,10 @@ def posture_batch_command(
     mass: TaskMass = None,
     model_file: TaskModelFile = None,
 ) -> None:
-    """Predict one posture of TASK per row of a targets CSV, in one process: the way to run
-    many postures of one task from a script (the process start, about 1.5 s, is paid once,
-    and with --start-library each posture takes milliseconds).
+    """Predict one posture of TASK per row of a targets CSV, in one process.
+
+    The way to run many postures of one task from a script: the process start, about 1.5 s,
+    is paid once, and with --start-library each posture takes milliseconds.
 
     Every row is a cold solve, independent of the others: its posture is the one 'vitruvian
     posture' finds for that target with the same options. The results CSV has the columns
