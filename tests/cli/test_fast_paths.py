@@ -109,6 +109,20 @@ def test_second_build_loads_from_the_cache_and_gives_the_same_bytes(built):
     assert again.read_bytes() == path.read_bytes()
 
 
+def test_a_build_in_two_worker_processes_gives_the_same_library_bit_for_bit(built):
+    """Every sample is a cold solve from a reset session, so solving the samples in two
+    spawned worker processes (--workers 2, the cache bypassed) writes the same file as the
+    single-process build of the fixture."""
+    folder, path, _ = built
+    parallel = folder / "parallel.npz"
+    result = invoke("start-library", folder / "reach.yaml", "-o", parallel, "--samples",
+                    SAMPLES, "--seed", 3, "--stature", 1.62, "--workers", 2, "--no-cache")
+    assert result.exit_code == 0, result.output
+    assert "built in" in result.stdout
+    assert f"{2 * SAMPLES}/{2 * SAMPLES}" in result.stderr
+    assert parallel.read_bytes() == path.read_bytes()
+
+
 @pytest.mark.parametrize("target", TARGETS)
 def test_start_library_posture_is_no_worse_than_ipopt_and_meets_the_target(built, target):
     folder, library, _ = built
@@ -381,3 +395,17 @@ def test_posture_batch_refuses_a_bad_targets_file(built, tmp_path, text, words):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0] and "targets.csv" in lines[0], lines
     assert not (tmp_path / "out.csv").exists()
+
+
+def test_worker_counts_below_one_are_refused(built, tmp_path):
+    folder, _, _ = built
+    result = invoke("start-library", folder / "reach.yaml", "-o", tmp_path / "l.npz",
+                    "--workers", 0)
+    assert result.exit_code == 2 and "--workers" in result.output
+    assert not (tmp_path / "l.npz").exists()
+    from vitruvian.errors import ProblemError
+    from vitruvian.posture.taskfile import load_task
+
+    problem = load_task(folder / "reach.yaml").problem
+    with pytest.raises(ProblemError, match="workers is 0; expected a whole number ≥ 1"):
+        StartLibrary.for_problem(problem, samples=2, workers=0, cache=False)

@@ -69,6 +69,10 @@ def start_library_command(
     seed: Annotated[int, typer.Option(
         min=0, help="Random seed of the sampled postures: equal seeds give equal libraries, "
                     "bit for bit.")] = 0,
+    workers: Annotated[int, typer.Option(
+        min=1, max=256,
+        help="Processes that solve the samples; the library is the same, bit for bit, for "
+             "any number (2 on a 2-core machine: about 1.6× faster).")] = 1,
     cache: Annotated[bool, typer.Option(
         "--cache/--no-cache",
         help="Reuse (and keep) a library built before with the same task and settings, in "
@@ -94,6 +98,7 @@ def start_library_command(
     targets.
 
     Example: vitruvian start-library reach.yaml -o out/reach.npz --samples 200 --seed 0
+    --workers 2
 
     Then: vitruvian posture reach.yaml -o out/r.json --start-library out/reach.npz
     """
@@ -118,7 +123,7 @@ def start_library_command(
             bar(done, total)
 
         library = StartLibrary.for_problem(problem, samples=samples, seed=seed,
-                                           progress=progress, cache=cache)
+                                           progress=progress, cache=cache, workers=workers)
     elapsed = time.perf_counter() - started
     library.save(output)
     how = f"built in {elapsed:.1f} s" if calls else "loaded from the cache"

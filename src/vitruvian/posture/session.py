@@ -40,7 +40,7 @@ from __future__ import annotations
 import hashlib
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -499,7 +499,7 @@ class PostureSession:
 
     def solve_samples(self, *, samples: int, seed: int = 0, options: SolverOptions | None
                       = None, progress: Progress | None = None, refine: int = 1,
-                      from_initial: bool = True
+                      from_initial: bool = True, workers: int = 1
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Solve the problem at random reachable targets, for a start library (used by
         :meth:`~vitruvian.solvers.library.StartLibrary.for_problem`).
@@ -510,6 +510,12 @@ class PostureSession:
         IPOPT from the problem's initial posture (what a cold solve without a library does)
         and the lower optimum kept. Then ``refine`` passes re-solve every entry from its
         nearest entries' solutions and keep a lower optimum.
+
+        With ``workers`` > 1 the samples are solved in that many worker processes (each
+        rebuilds the problem from its description; the compiled functions come from the disk
+        cache, filled by this process's first sample). Every sample is a cold solve from a
+        reset session, so the library is the same, bit for bit, for any number of workers;
+        the refinement passes, which update the library in place, run here.
 
         Returns:
             ``(keys, x, lam_g, lam_x)`` of the converged samples, one row each: the targets
@@ -549,29 +555,33 @@ class PostureSession:
         reached = [np.asarray(kinematics.position(problem.model, postures, task.point,
                                                   task.offset)).reshape(samples, 3)
                    for task in reaches]
+        if not isinstance(workers, (int, np.integer)) or isinstance(workers, bool) or \
+                workers < 1:
+            raise ProblemError(f"workers is {workers!r}; expected a whole number ≥ 1 of "
+                               "processes.")
+        keys_of = [task.task_key for task in reaches]
+        targets_at = [np.stack([r[k] for r in reached]) for k in range(samples)]
         rows: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         parameters: list[np.ndarray] = []
         total = samples * (1 + refine)
         with self._guard():
-            for k in range(samples):
-                self._reset_unguarded()
-                targets = {task.task_key: reached[j][k] for j, task in enumerate(reaches)}
-                result = self._solve(targets, None, None, postures[k], options, True, None)
-                warm = self._warm if result.status.ok else None
-                if from_initial:
-                    self._reset_unguarded()
-                    other = self._solve(targets, None, None, None, ipopt, True, None)
-                    if other.status.ok and self._warm is not None and (
-                            warm is None or other.objective < result.objective):
-                        result, warm = other, self._warm
-                if warm is not None:
-                    rows.append((np.concatenate([r[k] for r in reached]),
-                                 np.clip(warm.x, problem._lbx, problem._ubx),
-                                 warm.lam_g.copy(), warm.lam_x.copy()))
-                    parameters.append(problem.parameters(
-                        targets, contacts=problem.contact_parameters(result.q)))
+            # the first sample here: it compiles (or loads) every function the workers use
+            first = min(samples, 1 if workers > 1 else samples)
+            for k in range(first):
+                found = self._solve_sample(keys_of, targets_at[k], postures[k], options, ipopt,
+                                           from_initial)
+                if found is not None:
+                    rows.append(found[0])
+                    parameters.append(found[1])
                 if progress is not None:
                     progress(k + 1, total)
+            if first < samples:
+                for found in _samples_in_workers(problem, keys_of, targets_at[first:],
+                                                 postures[first:], options, ipopt,
+                                                 from_initial, int(workers), progress,
+                                                 done=first, total=total):
+                    rows.append(found[0])
+                    parameters.append(found[1])
             if not rows:
                 raise ProblemError(f"none of the {samples} samples of the start library "
                                    "converged; check the problem.")
@@ -581,6 +591,29 @@ class PostureSession:
                              done=samples * (1 + round_), steps=samples, total=total)
             self._reset_unguarded()
         return keys, x, lam_g, lam_x
+
+    def _solve_sample(self, keys: Sequence[str], targets: np.ndarray, posture: np.ndarray,
+                      options: SolverOptions, ipopt: SolverOptions, from_initial: bool
+                      ) -> tuple[_SampleRow, np.ndarray] | None:
+        """One sample of :meth:`solve_samples` (the session reset first, so that the answer
+        depends on the sample only): ``((key, x, lam_g, lam_x), parameters)``, or None when
+        no solve converged. Call with the session's guard held."""
+        problem = self.problem
+        self._reset_unguarded()
+        goal = {key: targets[j] for j, key in enumerate(keys)}
+        result = self._solve(goal, None, None, posture, options, True, None)
+        warm = self._warm if result.status.ok else None
+        if from_initial:
+            self._reset_unguarded()
+            other = self._solve(goal, None, None, None, ipopt, True, None)
+            if other.status.ok and self._warm is not None and (
+                    warm is None or other.objective < result.objective):
+                result, warm = other, self._warm
+        if warm is None:
+            return None
+        row = (np.concatenate(list(targets)), np.clip(warm.x, problem._lbx, problem._ubx),
+               warm.lam_g.copy(), warm.lam_x.copy())
+        return row, problem.parameters(goal, contacts=problem.contact_parameters(result.q))
 
     def _refine(self, keys: np.ndarray, x: np.ndarray, lam_g: np.ndarray, lam_x: np.ndarray,
                 parameters: list[np.ndarray], options: SolverOptions,
@@ -791,3 +824,49 @@ def _problem_digest(problem: Any) -> str:
                         None if problem.look_at is None else list(problem.look_at),
                         list(problem._cost_names), bool(problem.track_previous))).encode())
     return digest.hexdigest()[:24]
+
+
+#: One converged sample of a start library: (key, x, lam_g, lam_x).
+_SampleRow = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+#: Samples per job of a start library's parallel build (progress is reported per job).
+SAMPLES_PER_JOB = 25
+
+
+def _sample_job(problem: Any, keys: Sequence[str], targets: np.ndarray, postures: np.ndarray,
+                options: SolverOptions, ipopt: SolverOptions, from_initial: bool
+                ) -> list[tuple[_SampleRow, np.ndarray] | None]:
+    """Samples of a start library solved in a worker process (see ``solve_samples``)."""
+    session = problem.session()
+    with session._guard():
+        return [session._solve_sample(keys, t, q, options, ipopt, from_initial)
+                for t, q in zip(targets, postures, strict=True)]
+
+
+def _samples_in_workers(problem: Any, keys: Sequence[str], targets: Sequence[np.ndarray],
+                        postures: np.ndarray, options: SolverOptions, ipopt: SolverOptions,
+                        from_initial: bool, workers: int, progress: Progress | None, *,
+                        done: int, total: int
+                        ) -> list[tuple[_SampleRow, np.ndarray]]:
+    """The converged samples, in sample order, solved by ``workers`` processes (spawned: a
+    fresh interpreter each, never a fork of this one)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    starts = range(0, len(postures), SAMPLES_PER_JOB)
+    results: dict[int, list] = {}
+    finished = done
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = {pool.submit(_sample_job, problem, keys,
+                               np.asarray(targets[a:a + SAMPLES_PER_JOB]),
+                               postures[a:a + SAMPLES_PER_JOB], options, ipopt,
+                               from_initial): a for a in starts}
+        from concurrent.futures import as_completed
+
+        for future in as_completed(futures):
+            a = futures[future]
+            results[a] = future.result()
+            finished += len(results[a])
+            if progress is not None:
+                progress(finished, total)
+    return [found for a in starts for found in results[a] if found is not None]
