@@ -102,17 +102,13 @@ def start_library_command(
 
     Then: vitruvian posture reach.yaml -o out/r.json --start-library out/reach.npz
     """
-    from vitruvian.cli.options import override_human
+    from vitruvian.cli.options import load_task_for_body
     from vitruvian.io.atomic import check_outputs
-    from vitruvian.posture.taskfile import parse_task, read_task_data, resolve_path
     from vitruvian.solvers import StartLibrary
 
-    data = read_task_data(task)
-    body = override_human(data, sex=sex, percentile=percentile, stature=stature, mass=mass,
-                          model_file=model_file)
-    loaded = parse_task(data, where=f"task file {str(task)!r}", base=task.parent, model=body)
-    inputs = (task, resolve_path(loaded.spec.initial, task.parent), model_file)
-    check_outputs({"-o": output}, inputs=tuple(p for p in inputs if p))
+    loaded, inputs = load_task_for_body(task, sex=sex, percentile=percentile, stature=stature,
+                                        mass=mass, model_file=model_file)
+    check_outputs({"-o": output}, inputs=inputs)
     problem = loaded.problem
     calls = 0
     started = time.perf_counter()
@@ -182,20 +178,14 @@ def motion_library_command(
     """
     from rich.console import Console
 
-    from vitruvian.cli.options import override_human
+    from vitruvian.cli.options import load_task_for_body
     from vitruvian.errors import InputError
     from vitruvian.io.atomic import check_outputs
     from vitruvian.motion import MotionLibrary
-    from vitruvian.motion.taskfile import parse_motion_task
-    from vitruvian.posture.taskfile import read_task_data, resolve_path
 
-    data = read_task_data(task)
-    if time_steps is not None and isinstance(data, dict):
-        data["time_steps"] = time_steps
-    body = override_human(data, sex=sex, percentile=percentile, stature=stature, mass=mass,
-                          model_file=model_file)
-    loaded = parse_motion_task(data, where=f"task file {str(task)!r}", base=task.parent,
-                               model=body)
+    loaded, inputs = load_task_for_body(task, motion=True, time_steps=time_steps, sex=sex,
+                                        percentile=percentile, stature=stature, mass=mass,
+                                        model_file=model_file)
     targets = loaded.spec.target_positions
     if not targets:
         raise InputError(f"task file {str(task)!r} has no targets; a motion library is a "
@@ -208,8 +198,7 @@ def motion_library_command(
     if centre is not None and not all(math.isfinite(c) for c in centre):
         raise InputError(f"--centre {centre} must be three finite numbers (m).")
     middle = tuple(float(c) for c in (centre if centre is not None else targets[key]))
-    inputs = (task, resolve_path(loaded.spec.initial, task.parent), model_file)
-    check_outputs({"-o": output}, inputs=tuple(p for p in inputs if p))
+    check_outputs({"-o": output}, inputs=inputs)
     count = points ** 3
     solves = count * (1 + 6 * refine)
     with Console(stderr=True).status(f"motion library: solving {count} motions "

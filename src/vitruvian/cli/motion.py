@@ -61,22 +61,15 @@ def motion_command(
 
     import numpy as np
 
-    from vitruvian.cli.options import override_human
+    from vitruvian.cli.options import load_task_for_body
     from vitruvian.io.atomic import atomic_path, check_outputs
     from vitruvian.io.motion_file import write_motion
-    from vitruvian.motion.taskfile import parse_motion_task
-    from vitruvian.posture.taskfile import read_task_data, resolve_path
 
-    data = read_task_data(task)
-    if time_steps is not None and isinstance(data, dict):
-        data["time_steps"] = time_steps
-    body = override_human(data, sex=sex, percentile=percentile, stature=stature, mass=mass,
-                          model_file=model_file)
-    loaded = parse_motion_task(data, where=f"task file {str(task)!r}", base=task.parent,
-                               model=body)
-    inputs = (task, resolve_path(loaded.spec.initial, task.parent), model_file, library)
+    loaded, inputs = load_task_for_body(task, motion=True, time_steps=time_steps, sex=sex,
+                                        percentile=percentile, stature=stature, mass=mass,
+                                        model_file=model_file)
     check_outputs({"-o": output, "--bvh": bvh, "--plot": plot},
-                  inputs=tuple(p for p in inputs if p))
+                  inputs=inputs + ((library,) if library else ()))
     problem = loaded.problem
     start = None if library is None else load_motion_library(library, problem)
     result = problem.solve(initial_guess=start, allow_failure=True)

@@ -115,6 +115,33 @@ def override_human(data: Any, *, sex: str | None = None, percentile: float | Non
     return None
 
 
+def load_task_for_body(task: Path, *, motion: bool = False, time_steps: int | None = None,
+                       sex: str | None = None, percentile: float | None = None,
+                       stature: float | None = None, mass: float | None = None,
+                       model_file: Path | None = None) -> tuple[Any, tuple[Path, ...]]:
+    """A task file parsed for the body options (:func:`override_human`): a posture task, or
+    with ``motion`` a motion task (``time_steps`` replacing the file's). Returns the loaded
+    task and the files it was read from (the task, its initial posture, the model file), the
+    inputs an output must not overwrite (:func:`vitruvian.io.atomic.check_outputs`)."""
+    from vitruvian.posture.taskfile import parse_task, read_task_data, resolve_path
+
+    data = read_task_data(task)
+    if motion and time_steps is not None and isinstance(data, dict):
+        data["time_steps"] = time_steps
+    body = override_human(data, sex=sex, percentile=percentile, stature=stature, mass=mass,
+                          model_file=model_file)
+    where = f"task file {str(task)!r}"
+    loaded: Any
+    if motion:
+        from vitruvian.motion.taskfile import parse_motion_task
+
+        loaded = parse_motion_task(data, where=where, base=task.parent, model=body)
+    else:
+        loaded = parse_task(data, where=where, base=task.parent, model=body)
+    initial = resolve_path(loaded.spec.initial, task.parent)
+    return loaded, tuple(p for p in (task, initial, model_file) if p)
+
+
 def body_summary(model: Model) -> dict[str, Any]:
     """The body a result was computed for: sex, stature (m), body mass (kg), percentile."""
     body = model.anthropometry

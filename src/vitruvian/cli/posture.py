@@ -77,22 +77,19 @@ def posture_command(
     from rich.console import Console
     from rich.table import Table
 
-    from vitruvian.cli.options import body_summary, override_human
+    from vitruvian.cli.options import body_summary, load_task_for_body
     from vitruvian.errors import InputError
     from vitruvian.io.atomic import atomic_path, check_outputs
     from vitruvian.io.model_file import write_json
     from vitruvian.posture import SolverOptions
-    from vitruvian.posture.taskfile import parse_task, read_task_data, resolve_path
 
     solver = _checked_solver(solver, start_library)
     if view not in ("iso", "front", "side", "top"):
         raise InputError(f"--view {view!r} is not known; expected iso, front, side or top.")
-    data_in = read_task_data(task)
-    body = override_human(data_in, sex=sex, percentile=percentile, stature=stature, mass=mass,
-                          model_file=model_file)
-    loaded = parse_task(data_in, where=f"task file {str(task)!r}", base=task.parent, model=body)
-    inputs = (task, resolve_path(loaded.spec.initial, task.parent), model_file, start_library)
-    check_outputs({"-o": output, "--png": png}, inputs=tuple(p for p in inputs if p))
+    loaded, inputs = load_task_for_body(task, sex=sex, percentile=percentile, stature=stature,
+                                        mass=mass, model_file=model_file)
+    check_outputs({"-o": output, "--png": png},
+                  inputs=inputs + ((start_library,) if start_library else ()))
     library = None if start_library is None else load_start_library(start_library,
                                                                      loaded.problem)
     options = SolverOptions(solver=solver, start_library=library)  # type: ignore[arg-type]
@@ -194,21 +191,17 @@ def posture_batch_command(
     import statistics
 
     from vitruvian.cli.libraries import progress_bar
-    from vitruvian.cli.options import override_human
+    from vitruvian.cli.options import load_task_for_body
     from vitruvian.io.atomic import check_outputs, write_text_atomic
     from vitruvian.posture import SolverOptions
-    from vitruvian.posture.taskfile import parse_task, read_task_data, resolve_path
 
     solver = _checked_solver(solver, start_library)
-    data_in = read_task_data(task)
-    body = override_human(data_in, sex=sex, percentile=percentile, stature=stature, mass=mass,
-                          model_file=model_file)
-    loaded = parse_task(data_in, where=f"task file {str(task)!r}", base=task.parent, model=body)
+    loaded, inputs = load_task_for_body(task, sex=sex, percentile=percentile, stature=stature,
+                                        mass=mass, model_file=model_file)
     keys = list(loaded.targets)
     rows = read_targets(targets, keys)
-    inputs = (task, resolve_path(loaded.spec.initial, task.parent), model_file, start_library,
-              targets)
-    check_outputs({"-o": output}, inputs=tuple(p for p in inputs if p))
+    check_outputs({"-o": output},
+                  inputs=inputs + ((start_library,) if start_library else ()) + (targets,))
     problem = loaded.problem
     library = None if start_library is None else load_start_library(start_library, problem)
     options = SolverOptions(solver=solver, start_library=library)  # type: ignore[arg-type]

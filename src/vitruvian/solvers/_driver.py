@@ -193,17 +193,13 @@ static int vt_second_order(int n, int m, const double* H, const double* At, cons
   for (int tries = 0; tries < 8; ++tries) {
     double r = tries == 0 || amax <= 0.0 ? 0.0 : 1e-3 * scale / amax * pow(10.0, tries - 1);
     if (tries > 0 && amax <= 0.0) break;
-    for (j = 0; j < n; ++j) {
+    for (k = 0; k < n * n; ++k) W[k] = H[k] + r * AtA[k];
+    for (j = 0; j < n; ++j) {          /* a held coordinate leaves the test: row and column */
       double span = 1e-9 * (1.0 + fabs(x[j]));
-      int held = (x[j] - lbx[j] <= span || ubx[j] - x[j] <= span) && fabs(lam_x[j]) * sf > tol;
-      for (k = 0; k < n; ++k) {
-        W[j * n + k] = held ? (j == k ? 1.0 : 0.0) : H[j * n + k] + r * AtA[j * n + k];
-      }
-    }
-    for (j = 0; j < n; ++j) {          /* a held coordinate is decoupled in its column too */
-      double span = 1e-9 * (1.0 + fabs(x[j]));
-      int held = (x[j] - lbx[j] <= span || ubx[j] - x[j] <= span) && fabs(lam_x[j]) * sf > tol;
-      if (held) for (k = 0; k < n; ++k) if (k != j) W[k * n + j] = 0.0;
+      if (!((x[j] - lbx[j] <= span || ubx[j] - x[j] <= span) && fabs(lam_x[j]) * sf > tol))
+        continue;
+      for (k = 0; k < n; ++k) { W[j * n + k] = 0.0; W[k * n + j] = 0.0; }
+      W[j * n + j] = 1.0;
     }
     if (!vt_cholesky(W, Lw, n, 1e-14 * scale, first)) return 1;
   }
@@ -356,7 +352,7 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
   vt_work ev, fg;
   int status = 1, it = 0, qp_iterations = 0, ls_steps = 0, i, j, k;
   double f = 0.0, nu = 1.0, rho = memory[0], shift = 0.0, viol = 0.0, kkt = 0.0;
-  double objective_scale = 1.0, stationarity = 0.0;
+  double objective_scale = 1.0;
   /* one block of doubles for everything */
   size_t nd = (size_t) (7 * n + 3 * (n + m) + 4 * m + 4 * n * n + 2 * m * n + 8);
   double* block = (double*) calloc(nd, sizeof(double));
@@ -538,14 +534,17 @@ CASADI_SYMBOL_EXPORT int VT_SOLVE(const double* x0, const double* p, const doubl
       for (j = 0; j < n; ++j) if (fabs(grad[j]) > largest) largest = fabs(grad[j]);
       objective_scale = largest > 100.0 ? 100.0 / largest : 1.0;
     }
-    stationarity = 0.0;
-    for (j = 0; j < n; ++j) {
-      double r = grad[j] + lx_new[j];
-      for (i = 0; i < m; ++i) r += At[i * n + j] * lg_new[i];
-      if (fabs(r) > stationarity) stationarity = fabs(r);
+    /* only a step small enough for one of the convergence tests below needs it */
+    int stationary = 0;
+    if (step <= fmax(step_tol, accept_step)) {
+      double stationarity = 0.0;
+      for (j = 0; j < n; ++j) {
+        double r = grad[j] + lx_new[j];
+        for (i = 0; i < m; ++i) r += At[i * n + j] * lg_new[i];
+        if (fabs(r) > stationarity) stationarity = fabs(r);
+      }
+      stationary = stationarity * objective_scale <= kkt_tol;
     }
-    stationarity *= objective_scale;
-    int stationary = stationarity <= kkt_tol;
     /* a shifted Hessian can make the iteration stop at a saddle point or on a joint held at
        the flat maximum of its limit penalty: there, check the second-order condition */
     int minimum = 1;
